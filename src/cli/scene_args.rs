@@ -1,0 +1,101 @@
+//! The scene a command works on: a Table I system or a scene file, at a scale, with overrides.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use crate::scene::{HopperScene, Scale, SceneOverrides, system};
+
+/// Scene selection shared by every command that takes a scene.
+#[derive(Debug, Clone, Args, Default)]
+pub struct SceneArgs {
+    /// Table I system (S1..S31).
+    #[arg(long, conflicts_with = "scene")]
+    pub system: Option<String>,
+    /// Scene file (TOML or JSON), as written by `hopper-fit deck`.
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Scale of a catalogued system: full, ci or tiny.
+    #[arg(long, value_parser = parse_scale)]
+    pub scale: Option<Scale>,
+    /// Orifice width d0 (cm).
+    #[arg(long)]
+    pub d0: Option<f64>,
+    /// Full wedge angle theta_w (degrees).
+    #[arg(long = "theta-w")]
+    pub theta_w: Option<f64>,
+    /// Free-surface radius r2 (cm).
+    #[arg(long)]
+    pub r2: Option<f64>,
+    /// Thickness L_y (cm).
+    #[arg(long)]
+    pub ly: Option<f64>,
+    /// Mean particle diameter d_p (cm); re-derives kn, gamma_n, dt and L_y = 10 d_p as
+    /// Table I does, unless those are given too.
+    #[arg(long)]
+    pub dp: Option<f64>,
+    /// Particle friction coefficient mu_p.
+    #[arg(long = "mu-p")]
+    pub mu_p: Option<f64>,
+    /// Time step (s).
+    #[arg(long)]
+    pub dt: Option<f64>,
+    /// Random seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+fn parse_scale(s: &str) -> Result<Scale, String> {
+    Scale::parse(s).ok_or_else(|| format!("unknown scale `{s}`: expected full, ci or tiny"))
+}
+
+impl SceneArgs {
+    /// True when neither a system nor a scene file was named.
+    pub fn is_unset(&self) -> bool {
+        self.system.is_none() && self.scene.is_none()
+    }
+
+    /// Resolves to a validated scene; `default_system` is used when neither `--system` nor
+    /// `--scene` is given (`None`: one of them is required).
+    pub fn resolve(&self, default_system: Option<&str>) -> Result<HopperScene> {
+        let mut scene = if let Some(path) = &self.scene {
+            load_scene(path)?
+        } else if let Some(name) = self.system.as_deref().or(default_system) {
+            system(name)?
+        } else {
+            bail!("no scene: give --system S1..S31 or --scene FILE");
+        };
+        if let Some(scale) = self.scale {
+            scene = scene.at_scale(scale);
+        }
+        if let Some(seed) = self.seed {
+            scene.seed = seed;
+        }
+        let overrides = SceneOverrides {
+            d0: self.d0,
+            theta_w_deg: self.theta_w,
+            r2: self.r2,
+            l_y: self.ly,
+            d_p: self.dp,
+            mu_p: self.mu_p,
+            dt: self.dt,
+        };
+        Ok(scene.with_overrides(&overrides)?)
+    }
+}
+
+/// Reads a scene file: JSON when it ends in `.json`, TOML otherwise.
+pub fn load_scene(path: &std::path::Path) -> Result<HopperScene> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading scene {}", path.display()))?;
+    let scene: HopperScene = if path.extension().is_some_and(|e| e == "json") {
+        serde_json::from_str(&text).with_context(|| format!("{}: not a scene", path.display()))?
+    } else {
+        toml::from_str(&text).with_context(|| format!("{}: not a scene", path.display()))?
+    };
+    scene
+        .validate()
+        .with_context(|| format!("{}: invalid scene", path.display()))?;
+    Ok(scene)
+}

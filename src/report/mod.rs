@@ -1,0 +1,3 @@
+//! Outputs people use: tables (CSV, Parquet, Markdown, JSON) and figures.
+
+pub mod table;

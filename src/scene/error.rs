@@ -1,0 +1,46 @@
+use thiserror::Error;
+
+/// A scene that cannot describe a physical hopper, or a catalogue lookup that failed.
+#[derive(Debug, Error, PartialEq)]
+pub enum SceneError {
+    /// A parameter is outside its physical range.
+    #[error("invalid scene parameter `{name}` = {value}: {expected}")]
+    Invalid {
+        /// Parameter name as spelled in scene files.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// What was expected instead.
+        expected: &'static str,
+    },
+    /// The system name is not in the Table I catalogue.
+    #[error("unknown system `{0}`: expected one of S1..S31 (Table I)")]
+    UnknownSystem(String),
+    /// The embedded catalogue could not be parsed (a build defect, never user input).
+    #[error("Table I catalogue line {line}: {message}")]
+    Catalogue {
+        /// 1-based line in `reference_data/table1_systems.csv`.
+        line: usize,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+/// Refuses non-finite values and values outside `(lo, hi)` (open interval).
+pub(crate) fn check_open(
+    name: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+    expected: &'static str,
+) -> Result<(), SceneError> {
+    if value.is_finite() && value > lo && value < hi {
+        Ok(())
+    } else {
+        Err(SceneError::Invalid {
+            name,
+            value,
+            expected,
+        })
+    }
+}
