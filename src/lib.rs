@@ -10,7 +10,9 @@
 //!
 //! Units are CGS throughout (cm, g, s, dyn, dyn/cm^2); compressive stress is positive.
 
+pub mod cg;
 pub mod cli;
+pub mod fit;
 pub mod frame;
 pub mod io;
 pub mod report;

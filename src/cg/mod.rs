@@ -1,0 +1,23 @@
+//! Coarse-graining of particle frames into continuum fields (paper Sec. III, Eqs. 21-25):
+//! radial profiles over annular bins and 2-D maps over square bins, time averages over the
+//! frames of a window (one pass, bounded memory, mergeable for parallel use), averages over
+//! runs with standard errors, and the discharge analysis (flow rate, steady and static
+//! windows).
+//!
+//! Conventions (DESIGN.md): CGS, compressive stress positive, apex at the origin unless given,
+//! wedge axis +z, theta from the axis, periodic in y.
+
+mod accumulate;
+mod average;
+mod bins;
+mod error;
+mod fields;
+pub mod flow;
+mod polar;
+
+pub use accumulate::{Accumulator, CgOptions, FrameRef, StressSource, accumulate_par};
+pub use average::{RunAverage, average_runs};
+pub use bins::{Binning, GridBins, MAX_STENCIL, RadialBins, StencilNode, square_in_wedge_area};
+pub use error::CgError;
+pub use fields::{CgFields, DeriveOptions, Layout, ShearRate};
+pub use polar::{Apex, PolarPoint};

@@ -1,0 +1,545 @@
+//! Coarse-graining of synthetic frames with a known field: a jittered simple-cubic lattice of
+//! spheres filling a wedge, velocities v = -A/r e_r plus Gaussian noise, and contact forces
+//! built so that sum F (x) r / V equals a prescribed polar stress field. The coarse-grained
+//! phi, A, streaming and contact stresses must come back to within the discretisation error
+//! stated at each check.
+
+use std::f64::consts::PI;
+
+use hopper_fit::cg::{
+    Accumulator, Apex, Binning, CgFields, CgOptions, DeriveOptions, FrameRef, GridBins, RadialBins,
+    ShearRate, StressSource, accumulate_par,
+};
+use hopper_fit::fit::{CentralRegion, fit_stress_ratio, fit_velocity_constant};
+use hopper_fit::frame::{Contact, ContactFrame, ParticleFrame};
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+const A: f64 = 100.0; // cm^2/s
+const SIGMA_V: f64 = 5.0; // cm/s, per component
+const K: f64 = 2.28;
+const RHO_P: f64 = 2.5;
+const LAT: f64 = 0.1; // lattice spacing (cm)
+const RAD: f64 = 0.04; // particle radius (cm)
+const THETA_W_DEG: f64 = 30.0;
+const R1: f64 = 1.5;
+const R_TOP: f64 = 6.5;
+const NY: usize = 5; // L_y = NY * LAT
+
+fn theta_w() -> f64 {
+    THETA_W_DEG.to_radians()
+}
+
+fn sigma_rr_true(r: f64) -> f64 {
+    1000.0 + 100.0 * r
+}
+
+/// Prescribed Cartesian stress at (x, z): sigma_rr(r) e_r e_r + k sigma_rr e_t e_t + yy.
+fn sigma_cart(x: f64, z: f64) -> [[f64; 3]; 3] {
+    let r = x.hypot(z);
+    let (s, c) = (x / r, z / r);
+    let er = [s, 0.0, c];
+    let et = [c, 0.0, -s];
+    let srr = sigma_rr_true(r);
+    let stt = K * srr;
+    let syy = 500.0;
+    let mut t = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            t[a][b] = srr * er[a] * er[b] + stt * et[a] * et[b];
+        }
+    }
+    t[1][1] = syy;
+    t
+}
+
+fn inside(x: f64, z: f64) -> bool {
+    let r = x.hypot(z);
+    r >= R1 - 0.2 && r <= R_TOP + 0.2 && x.atan2(z).abs() <= 0.5 * theta_w()
+}
+
+/// Parameter t in (0, 1] where the segment a -> b leaves the wedge (b outside).
+fn wall_crossing(a: [f64; 2], b: [f64; 2]) -> f64 {
+    let h = 0.5 * theta_w();
+    let (s, c) = h.sin_cos();
+    let mut t_hit: f64 = 1.0;
+    for n in [[c, -s], [-c, -s]] {
+        let fa = n[0] * a[0] + n[1] * a[1];
+        let fb = n[0] * b[0] + n[1] * b[1];
+        if fb > 0.0 && fa <= 0.0 {
+            t_hit = t_hit.min(fa / (fa - fb));
+        }
+    }
+    t_hit
+}
+
+fn gauss(rng: &mut Pcg64) -> f64 {
+    // Box-Muller.
+    let u1: f64 = rng.random::<f64>().max(1e-300);
+    let u2: f64 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * PI * u2).cos()
+}
+
+struct Synthetic {
+    frame: ParticleFrame,
+    contacts: ContactFrame,
+}
+
+/// One realisation: lattice shifted by a random offset, each site jittered by up to
+/// +-0.1 LAT, apex at `apex`.
+fn make_frame(seed: u64, timestep: u64, apex: [f64; 2]) -> Synthetic {
+    let mut rng = Pcg64::seed_from_u64(seed);
+    let off = [rng.random::<f64>() * LAT, rng.random::<f64>() * LAT];
+    let half = R_TOP * (0.5 * theta_w()).sin() + 0.5;
+    let nx = (2.0 * half / LAT) as i64 + 2;
+    let nz = ((R_TOP + 0.5) / LAT) as i64 + 2;
+    let site = |ix: i64, iy: i64, iz: i64, rng: &mut Pcg64| -> [f64; 3] {
+        [
+            -half + off[0] + ix as f64 * LAT + 0.1 * LAT * (2.0 * rng.random::<f64>() - 1.0),
+            (iy as f64 + 0.5) * LAT + 0.1 * LAT * (2.0 * rng.random::<f64>() - 1.0),
+            off[1] + iz as f64 * LAT + 0.1 * LAT * (2.0 * rng.random::<f64>() - 1.0),
+        ]
+    };
+    // All lattice sites with jitter (outside ones are only needed as bond ends).
+    let mut pos = std::collections::HashMap::new();
+    for ix in 0..nx {
+        for iy in 0..NY as i64 {
+            for iz in 0..nz {
+                pos.insert((ix, iy, iz), site(ix, iy, iz, &mut rng));
+            }
+        }
+    }
+    let mut frame = ParticleFrame {
+        timestep,
+        ..Default::default()
+    };
+    let mut ids = std::collections::HashMap::new();
+    let mut vel = Vec::new();
+    let mut keys: Vec<_> = pos.keys().copied().collect();
+    keys.sort();
+    for key in &keys {
+        let p = pos[key];
+        if !inside(p[0], p[2]) {
+            continue;
+        }
+        let id = frame.id.len() as u64 + 1;
+        ids.insert(*key, id);
+        frame.id.push(id);
+        frame.pos.push([p[0] + apex[0], p[1], p[2] + apex[1]]);
+        let r = p[0].hypot(p[2]);
+        let er = [p[0] / r, 0.0, p[2] / r];
+        vel.push([
+            -A / r * er[0] + SIGMA_V * gauss(&mut rng),
+            SIGMA_V * gauss(&mut rng),
+            -A / r * er[2] + SIGMA_V * gauss(&mut rng),
+        ]);
+    }
+    let n = frame.id.len();
+    frame.vel = Some(vel);
+    frame.radius = Some(vec![RAD; n]);
+    frame.mass = Some(vec![RHO_P * 4.0 / 3.0 * PI * RAD.powi(3); n]);
+    // Bonds i <- j with j = i - e_d; F on i = LAT^2 sigma(mid) e_d, so that the bonds of a
+    // volume V sum to V sigma. Bonds leaving the wedge end at the wall, as a wall contact
+    // (branch from the contact point to the centre).
+    let mut contacts = Vec::new();
+    let mut virial = vec![[[0.0f64; 3]; 3]; n];
+    for key in &keys {
+        let Some(&id_i) = ids.get(key) else { continue };
+        let pi = pos[key];
+        for d in 0..3 {
+            let mut kj = *key;
+            match d {
+                0 => kj.0 -= 1,
+                1 => kj.1 = (kj.1 + NY as i64 - 1) % NY as i64,
+                _ => kj.2 -= 1,
+            }
+            let mut neighbours = vec![(kj, false)];
+            // The +e_d neighbour too when it is outside the wedge: that bond ends on the wall
+            // seen from i and has no partner inside to list it.
+            let mut kp = *key;
+            match d {
+                0 => kp.0 += 1,
+                1 => kp.1 = (kp.1 + 1) % NY as i64,
+                _ => kp.2 += 1,
+            }
+            neighbours.push((kp, true));
+            for (kn, plus) in neighbours {
+                let Some(&pn) = pos.get(&kn) else { continue };
+                let mut pj = pn;
+                if d == 1 {
+                    // Minimum image across periodic y.
+                    let ly = NY as f64 * LAT;
+                    pj[1] -= ly * ((pj[1] - pi[1]) / ly).round();
+                }
+                let j_inside = ids.contains_key(&kn);
+                if plus && j_inside {
+                    continue; // listed by the other particle
+                }
+                let (branch, mid, id_j) = if j_inside {
+                    (
+                        [pi[0] - pj[0], pi[1] - pj[1], pi[2] - pj[2]],
+                        [0.5 * (pi[0] + pj[0]), 0.5 * (pi[2] + pj[2])],
+                        ids[&kn],
+                    )
+                } else {
+                    let t = wall_crossing([pi[0], pi[2]], [pj[0], pj[2]]);
+                    let c = [
+                        pi[0] + t * (pj[0] - pi[0]),
+                        pi[1] + t * (pj[1] - pi[1]),
+                        pi[2] + t * (pj[2] - pi[2]),
+                    ];
+                    (
+                        [pi[0] - c[0], pi[1] - c[1], pi[2] - c[2]],
+                        [0.5 * (pi[0] + pj[0]), 0.5 * (pi[2] + pj[2])],
+                        0,
+                    )
+                };
+                let s = sigma_cart(mid[0], mid[1]);
+                let mut e = [0.0; 3];
+                e[d] = if plus { -1.0 } else { 1.0 };
+                let f: [f64; 3] = std::array::from_fn(|a| {
+                    LAT * LAT * (0..3).map(|b| s[a][b] * e[b]).sum::<f64>()
+                });
+                contacts.push(Contact {
+                    i: id_i,
+                    j: id_j,
+                    branch,
+                    force: f,
+                });
+                // Per-atom virial: half of a pair to each partner, all of a wall contact to i.
+                let share = if j_inside { 0.5 } else { 1.0 };
+                let ii = (id_i - 1) as usize;
+                for a in 0..3 {
+                    for b in 0..3 {
+                        virial[ii][a][b] += share * f[a] * branch[b];
+                        if j_inside {
+                            let jj = (id_j - 1) as usize;
+                            virial[jj][a][b] += share * f[a] * branch[b];
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // LAMMPS stress/atom: S = -(m v v + W), order xx yy zz xy xz yz (W symmetrised, as
+    // LAMMPS's virial of central and tangential forces is accumulated symmetrically).
+    let vel = frame.vel.as_ref().unwrap();
+    let m = frame.mass.as_ref().unwrap();
+    let idx = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
+    for (k, (a, b)) in idx.iter().enumerate() {
+        let col: Vec<f64> = (0..n)
+            .map(|i| {
+                -(m[i] * vel[i][*a] * vel[i][*b] + 0.5 * (virial[i][*a][*b] + virial[i][*b][*a]))
+            })
+            .collect();
+        frame.extra.insert(format!("c_sa[{}]", k + 1), col);
+    }
+    Synthetic {
+        frame,
+        contacts: ContactFrame { timestep, contacts },
+    }
+}
+
+fn radial_bins() -> RadialBins {
+    RadialBins::from_exit(R1, R_TOP, LAT, theta_w(), NY as f64 * LAT)
+}
+
+fn derive() -> DeriveOptions {
+    DeriveOptions {
+        d_p: 2.0 * RAD,
+        rho_p: RHO_P,
+        shear_rate: ShearRate::Measured,
+    }
+}
+
+fn run<B: Binning + PartialEq>(
+    bins: B,
+    stress: StressSource,
+    frames: &[Synthetic],
+    apex: Apex,
+) -> CgFields {
+    let acc = Accumulator::new(
+        bins,
+        CgOptions {
+            apex,
+            stress,
+            rho_p: RHO_P,
+        },
+    );
+    let refs: Vec<FrameRef> = frames
+        .iter()
+        .map(|s| FrameRef {
+            particles: &s.frame,
+            contacts: Some(&s.contacts),
+        })
+        .collect();
+    accumulate_par(&acc, &refs)
+        .unwrap()
+        .fields(&derive())
+        .unwrap()
+}
+
+fn frames(n: usize, apex: [f64; 2]) -> Vec<Synthetic> {
+    (0..n as u64)
+        .map(|k| make_frame(1000 + k, k * 100, apex))
+        .collect()
+}
+
+const PHI_TRUE: f64 = 4.0 / 3.0 * PI * RAD * RAD * RAD / (LAT * LAT * LAT);
+
+#[test]
+fn radial_profile_recovers_phi_a_and_stresses() {
+    let apex = [0.7, -0.3];
+    let fr = frames(12, apex);
+    let f = run(
+        radial_bins(),
+        StressSource::Contacts,
+        &fr,
+        Apex {
+            x: apex[0],
+            z: apex[1],
+        },
+    );
+    let nb = f.len();
+    // phi: each frame's lattice offset is uniform, so the expected count in any region is
+    // its volume / LAT^3; the spread is sub-Poisson. Bound each bin by 5 Poisson standard
+    // deviations of the total count, sqrt(N) / N, and the mean over bins by 0.5 %.
+    let mut mean_rel = 0.0;
+    for b in 0..nb {
+        let n_total = f.samples[b] * f.frames as f64;
+        let rel = f.phi[b] / PHI_TRUE - 1.0;
+        assert!(
+            rel.abs() < 5.0 / n_total.sqrt(),
+            "bin {b} r = {}: phi {} vs {PHI_TRUE}",
+            f.r[b],
+            f.phi[b]
+        );
+        mean_rel += rel / nb as f64;
+    }
+    assert!(mean_rel.abs() < 5e-3, "mean phi error {mean_rel}");
+    // v_r: the area average of 1/r over an annular bin is exactly 1/r_centre, so the fit of
+    // -A/r must give A within its standard error; the noise SIGMA_V / sqrt(N) per bin sets it.
+    let region = CentralRegion::between_boundary_layers(R1, R_TOP, LAT);
+    let va = fit_velocity_constant(&f.r, &f.v_r, region).unwrap();
+    assert!((va.a - A).abs() < 4.0 * va.a_se && va.a_se < 0.2, "{va:?}");
+    assert!(va.r_squared > 0.999, "{va:?}");
+    for b in 0..nb {
+        assert!(f.v_theta[b].abs() < 5.0 * SIGMA_V / (f.samples[b] * f.frames as f64).sqrt());
+    }
+    // Streaming stress: isotropic noise gives sigma_s = phi rho_p SIGMA_V^2 on the diagonal
+    // (the interpolation of -A/r between centres errs by A dr^2 / (8 r^3) < 0.05 cm/s, whose
+    // square is negligible). The sample variance of N values has relative error sqrt(2/N);
+    // allow 5 of those per bin and 1 % on the mean over bins.
+    let want = PHI_TRUE * RHO_P * SIGMA_V * SIGMA_V;
+    let (mut m_rr, mut m_tt) = (0.0, 0.0);
+    for b in 0..nb {
+        let tol = 5.0 * (2.0 / (f.samples[b] * f.frames as f64)).sqrt()
+            + 5.0 / (f.samples[b] * f.frames as f64).sqrt();
+        assert!(
+            (f.sigma_s_rr[b] / want - 1.0).abs() < tol,
+            "bin {b}: sigma_s_rr {} vs {want}",
+            f.sigma_s_rr[b]
+        );
+        assert!(
+            (f.sigma_s_tt[b] / want - 1.0).abs() < tol,
+            "bin {b}: sigma_s_tt {}",
+            f.sigma_s_tt[b]
+        );
+        assert!(f.sigma_s_rt[b].abs() < tol * want);
+        m_rr += f.sigma_s_rr[b] / want / nb as f64;
+        m_tt += f.sigma_s_tt[b] / want / nb as f64;
+    }
+    assert!(
+        (m_rr - 1.0).abs() < 0.01 && (m_tt - 1.0).abs() < 0.01,
+        "{m_rr} {m_tt}"
+    );
+    // Contact stress: the bonds of a region sum to its volume times sigma up to the lattice
+    // jitter (mean zero) and the count fluctuation of bonds, as for phi; sigma_rr is linear in
+    // r, whose area average over a bin exceeds r_centre by dr^2 / (12 r) (< 1e-4 relative).
+    let mut worst: f64 = 0.0;
+    for b in 0..nb {
+        let n_total = f.samples[b] * f.frames as f64;
+        let tol = 5.0 / n_total.sqrt();
+        let srr = sigma_rr_true(f.r[b]);
+        let e_rr = f.sigma_c_rr[b] / srr - 1.0;
+        let e_tt = f.sigma_c_tt[b] / (K * srr) - 1.0;
+        worst = worst.max(e_rr.abs()).max(e_tt.abs());
+        assert!(
+            e_rr.abs() < tol && e_tt.abs() < tol,
+            "bin {b} r = {}: {e_rr} {e_tt} (tol {tol})",
+            f.r[b]
+        );
+        assert!(
+            f.sigma_c_rt[b].abs() < tol * srr,
+            "bin {b}: sigma_rt {}",
+            f.sigma_c_rt[b]
+        );
+    }
+    eprintln!("radial: worst relative contact-stress error {worst:.4}");
+    // k from the total stress (streaming is ~1 % of the contact part and isotropic).
+    let kf = fit_stress_ratio(&f.r, &f.stress_ratio, region).unwrap();
+    assert!(kf.flat, "{kf:?}");
+    let k_expected = (K * 1500.0 + want) / (1500.0 + want);
+    assert!(
+        (kf.k / k_expected - 1.0).abs() < 0.01,
+        "{kf:?} vs {k_expected}"
+    );
+    // Measured shear rate of v_r = -A/r is 2A/r^2 up to the noise of the difference quotient.
+    for b in 5..nb - 5 {
+        let want = 2.0 * A / f.r[b].powi(2);
+        assert!(
+            (f.shear_rate[b] / want - 1.0).abs() < 0.25,
+            "bin {b}: {} vs {want}",
+            f.shear_rate[b]
+        );
+    }
+}
+
+#[test]
+fn per_atom_stress_route_matches_the_contact_route() {
+    let fr = frames(8, [0.0, 0.0]);
+    let c = run(radial_bins(), StressSource::Contacts, &fr, Apex::default());
+    let p = run(
+        radial_bins(),
+        StressSource::PerAtom {
+            prefix: "c_sa".into(),
+        },
+        &fr,
+        Apex::default(),
+    );
+    // The per-atom route puts each half-bond in its particle's bin instead of splitting it
+    // along the branch, so bins differ by the bonds that cross their edges: about one bond
+    // layer in ten (LAT / dr = 1 here) -- but both estimate the same field without bias.
+    for b in 0..c.len() {
+        let srr = sigma_rr_true(c.r[b]);
+        let tol = 5.0 / (c.samples[b] * c.frames as f64).sqrt();
+        assert!(
+            (p.sigma_c_rr[b] / srr - 1.0).abs() < tol,
+            "bin {b}: {}",
+            p.sigma_c_rr[b]
+        );
+        assert!(
+            (p.sigma_c_tt[b] / (K * srr) - 1.0).abs() < tol,
+            "bin {b}: {}",
+            p.sigma_c_tt[b]
+        );
+        // The kinetic part is removed exactly: streaming stresses agree.
+        assert!((p.sigma_s_rr[b] - c.sigma_s_rr[b]).abs() < 1e-9 * c.sigma_s_rr[b].abs());
+    }
+}
+
+#[test]
+fn map_recovers_phi_and_stress_including_wall_bins() {
+    let fr = frames(12, [0.0, 0.0]);
+    let h = 0.2; // coarser squares to keep the counts per bin up
+    let g = GridBins::new(-2.0, R1 + 0.2, h, 20, 22, theta_w(), NY as f64 * LAT);
+    let f = run(g.clone(), StressSource::Contacts, &fr, Apex::default());
+    let mut checked_wall_bins = 0;
+    for b in 0..f.len() {
+        let vol = g.volume(b);
+        let full = h * h * NY as f64 * LAT;
+        let r = f.r[b];
+        if vol < 0.25 * full || r > R_TOP - 0.3 {
+            continue;
+        }
+        if vol < 0.999 * full {
+            checked_wall_bins += 1;
+        }
+        let n_total = f.samples[b] * f.frames as f64;
+        let tol = 5.0 / n_total.sqrt();
+        assert!(
+            (f.phi[b] / PHI_TRUE - 1.0).abs() < tol,
+            "bin {b} at {:?}: phi {}",
+            [f.centre_a[b], f.centre_b[b]],
+            f.phi[b]
+        );
+        // Polar components at the square's centre; the field varies across the square by
+        // d(sigma)/dr h and rotates by h / r, second-order in the average.
+        let srr = sigma_rr_true(r);
+        let tol = tol + 0.5 * (h / r).powi(2) * (K - 1.0);
+        assert!(
+            (f.sigma_c_rr[b] / srr - 1.0).abs() < tol,
+            "bin {b}: {} vs {srr}",
+            f.sigma_c_rr[b]
+        );
+        assert!(
+            (f.sigma_c_tt[b] / (K * srr) - 1.0).abs() < tol,
+            "bin {b}: {}",
+            f.sigma_c_tt[b]
+        );
+        let want_vr = -A / r;
+        assert!(
+            (f.v_r[b] - want_vr).abs()
+                < 5.0 * SIGMA_V / n_total.sqrt()
+                    + A * h * h / (8.0 * r.powi(3))
+                    + 0.01 * want_vr.abs()
+        );
+    }
+    assert!(
+        checked_wall_bins > 20,
+        "only {checked_wall_bins} wall bins checked"
+    );
+}
+
+#[test]
+fn parallel_and_sequential_accumulation_agree() {
+    let fr = frames(4, [0.0, 0.0]);
+    let opts = CgOptions {
+        apex: Apex::default(),
+        stress: StressSource::Contacts,
+        rho_p: RHO_P,
+    };
+    let mut seq = Accumulator::new(radial_bins(), opts.clone());
+    for s in &fr {
+        seq.add_frame(&s.frame, Some(&s.contacts)).unwrap();
+    }
+    let refs: Vec<FrameRef> = fr
+        .iter()
+        .map(|s| FrameRef {
+            particles: &s.frame,
+            contacts: Some(&s.contacts),
+        })
+        .collect();
+    let par = accumulate_par(&Accumulator::new(radial_bins(), opts), &refs).unwrap();
+    let (a, b) = (seq.finish().unwrap(), par.finish().unwrap());
+    for ((name, x), (_, y)) in a.columns().into_iter().zip(b.columns()) {
+        for (u, v) in x.iter().zip(y) {
+            assert!(
+                u == v || (u.is_nan() && v.is_nan()) || (u - v).abs() <= 1e-9 * u.abs().max(1.0),
+                "{name}: {u} vs {v}"
+            );
+        }
+    }
+    assert_eq!(seq.frames(), 4);
+}
+
+#[test]
+fn missing_columns_and_contacts_are_named() {
+    let mut s = make_frame(7, 5, [0.0, 0.0]);
+    let opts = CgOptions {
+        apex: Apex::default(),
+        stress: StressSource::Contacts,
+        rho_p: RHO_P,
+    };
+    let mut acc = Accumulator::new(radial_bins(), opts.clone());
+    let e = acc.add_frame(&s.frame, None).unwrap_err();
+    assert!(e.to_string().contains("contact"), "{e}");
+    s.contacts.timestep = 6;
+    let e = acc.add_frame(&s.frame, Some(&s.contacts)).unwrap_err();
+    assert!(e.to_string().contains("timestep 6"), "{e}");
+    let mut per_atom = Accumulator::new(
+        radial_bins(),
+        CgOptions {
+            stress: StressSource::PerAtom {
+                prefix: "c_x".into(),
+            },
+            ..opts
+        },
+    );
+    let e = per_atom.add_frame(&s.frame, None).unwrap_err();
+    assert!(e.to_string().contains("c_x[1]"), "{e}");
+    s.frame.radius = None;
+    let e = acc.add_frame(&s.frame, Some(&s.contacts)).unwrap_err();
+    assert!(e.to_string().contains("radius"), "{e}");
+    assert!(acc.finish().is_err());
+}
