@@ -3,6 +3,9 @@
 //! built so that sum F (x) r / V equals a prescribed polar stress field. The coarse-grained
 //! phi, A, streaming and contact stresses must come back to within the discretisation error
 //! stated at each check.
+//!
+//! The ignored test `throughput_one_thread_and_all` measures particle-frames per second:
+//! `cargo test --test cg_synthetic -- --ignored --nocapture`.
 
 use std::f64::consts::PI;
 
@@ -55,7 +58,7 @@ fn sigma_cart(x: f64, z: f64) -> [[f64; 3]; 3] {
 
 fn inside(x: f64, z: f64) -> bool {
     let r = x.hypot(z);
-    r >= R1 - 0.2 && r <= R_TOP + 0.2 && x.atan2(z).abs() <= 0.5 * theta_w()
+    (R1 - 0.2..=R_TOP + 0.2).contains(&r) && x.atan2(z).abs() <= 0.5 * theta_w()
 }
 
 /// Parameter t in (0, 1] where the segment a -> b leaves the wedge (b outside).
@@ -331,7 +334,7 @@ fn radial_profile_recovers_phi_a_and_stresses() {
     // square is negligible). The sample variance of N values has relative error sqrt(2/N);
     // allow 5 of those per bin and 1 % on the mean over bins.
     let want = PHI_TRUE * RHO_P * SIGMA_V * SIGMA_V;
-    let (mut m_rr, mut m_tt) = (0.0, 0.0);
+    let (mut m_rr, mut m_tt, mut var_mean) = (0.0, 0.0, 0.0);
     for b in 0..nb {
         let tol = 5.0 * (2.0 / (f.samples[b] * f.frames as f64)).sqrt()
             + 5.0 / (f.samples[b] * f.frames as f64).sqrt();
@@ -346,12 +349,17 @@ fn radial_profile_recovers_phi_a_and_stresses() {
             f.sigma_s_tt[b]
         );
         assert!(f.sigma_s_rt[b].abs() < tol * want);
+        var_mean += 2.0 / (f.samples[b] * f.frames as f64) / (nb * nb) as f64;
         m_rr += f.sigma_s_rr[b] / want / nb as f64;
         m_tt += f.sigma_s_tt[b] / want / nb as f64;
     }
+    // The bins' errors are independent, so the mean over bins has standard error
+    // sqrt(sum 2/N_b) / n_bins; allow 4 of those.
+    let tol_mean = 4.0 * var_mean.sqrt();
+    eprintln!("streaming: mean ratios rr {m_rr:.4} tt {m_tt:.4}, tolerance {tol_mean:.4}");
     assert!(
-        (m_rr - 1.0).abs() < 0.01 && (m_tt - 1.0).abs() < 0.01,
-        "{m_rr} {m_tt}"
+        (m_rr - 1.0).abs() < tol_mean && (m_tt - 1.0).abs() < tol_mean,
+        "{m_rr} {m_tt} (tol {tol_mean})"
     );
     // Contact stress: the bonds of a region sum to its volume times sigma up to the lattice
     // jitter (mean zero) and the count fluctuation of bonds, as for phi; sigma_rr is linear in
@@ -384,12 +392,17 @@ fn radial_profile_recovers_phi_a_and_stresses() {
         (kf.k / k_expected - 1.0).abs() < 0.01,
         "{kf:?} vs {k_expected}"
     );
-    // Measured shear rate of v_r = -A/r is 2A/r^2 up to the noise of the difference quotient.
+    // Measured shear rate of v_r = -A/r is 2A/r^2 up to the noise of the central difference:
+    // with D_rr = -D_tt, gamma_dot = sqrt(2 (D_rr^2 + D_tt^2)) moves by about the error of
+    // D_rr, SIGMA_V sqrt(1/N_(b-1) + 1/N_(b+1)) / (2 dr); allow 4 of those plus the O(dr^2)
+    // truncation of the difference quotient (A dr^2 / r^4 relative... < 1e-3).
     for b in 5..nb - 5 {
         let want = 2.0 * A / f.r[b].powi(2);
+        let n = |k: usize| f.samples[k] * f.frames as f64;
+        let sd = SIGMA_V * (1.0 / n(b - 1) + 1.0 / n(b + 1)).sqrt() / (2.0 * LAT);
         assert!(
-            (f.shear_rate[b] / want - 1.0).abs() < 0.25,
-            "bin {b}: {} vs {want}",
+            (f.shear_rate[b] - want).abs() < 4.0 * sd + 1e-3 * want,
+            "bin {b}: {} vs {want} (sd {sd})",
             f.shear_rate[b]
         );
     }
@@ -542,4 +555,58 @@ fn missing_columns_and_contacts_are_named() {
     let e = acc.add_frame(&s.frame, Some(&s.contacts)).unwrap_err();
     assert!(e.to_string().contains("radius"), "{e}");
     assert!(acc.finish().is_err());
+}
+
+#[test]
+#[ignore]
+fn throughput_one_thread_and_all() {
+    let fr: Vec<Synthetic> = (0..24u64)
+        .map(|k| make_frame(50 + k, k, [0.0, 0.0]))
+        .collect();
+    let refs: Vec<FrameRef> = fr
+        .iter()
+        .map(|s| FrameRef {
+            particles: &s.frame,
+            contacts: Some(&s.contacts),
+        })
+        .collect();
+    let pf: usize = fr.iter().map(|s| s.frame.len()).sum();
+    let contacts: usize = fr.iter().map(|s| s.contacts.contacts.len()).sum();
+    let bins = RadialBins::from_exit(R1, R_TOP, LAT, theta_w(), NY as f64 * LAT);
+    let grid = GridBins::new(-2.0, R1, LAT, 40, 52, theta_w(), NY as f64 * LAT);
+    for stress in [
+        StressSource::Contacts,
+        StressSource::PerAtom {
+            prefix: "c_sa".into(),
+        },
+    ] {
+        for threads in [1, rayon::current_num_threads()] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let opts = CgOptions {
+                apex: Apex::default(),
+                stress: stress.clone(),
+                rho_p: RHO_P,
+            };
+            let (tr, tg) = pool.install(|| {
+                let t0 = std::time::Instant::now();
+                let a =
+                    accumulate_par(&Accumulator::new(bins.clone(), opts.clone()), &refs).unwrap();
+                let tr = t0.elapsed().as_secs_f64();
+                let t0 = std::time::Instant::now();
+                let g =
+                    accumulate_par(&Accumulator::new(grid.clone(), opts.clone()), &refs).unwrap();
+                let tg = t0.elapsed().as_secs_f64();
+                assert_eq!(a.frames() + g.frames(), 48);
+                (tr, tg)
+            });
+            eprintln!(
+                "{stress:?} threads {threads}: profile {:.2e} particle-frames/s, map {:.2e} particle-frames/s ({pf} particle-frames, {contacts} contacts)",
+                pf as f64 / tr,
+                pf as f64 / tg
+            );
+        }
+    }
 }

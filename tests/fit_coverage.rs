@@ -108,7 +108,8 @@ fn jop_law_with_argmin() {
     check_coverage("Jop I0", hits_i0);
 }
 
-/// Table I's systems (geometry, d_p, mu_p) with A from a known correlation plus 1 % noise.
+/// Table I's systems (geometry, d_p, mu_p) with A from a known correlation plus Gaussian
+/// noise of `noise` cm^2/s (equal for all systems: the unweighted fit assumes it).
 fn table_one_points(
     truth: &VelocityCorrelation,
     rng: &mut Pcg64,
@@ -125,7 +126,7 @@ fn table_one_points(
             d_p,
             r2,
             mu_p,
-            a: a * (1.0 + noise * gauss(rng)),
+            a: a + noise * gauss(rng),
         });
     };
     for d0 in [0.6, 0.8, 1.0, 1.2, 1.4] {
@@ -153,7 +154,7 @@ fn correlation_eq29_five_parameters() {
     let mut rng = Pcg64::seed_from_u64(4);
     let mut hits = [0usize; 5];
     for trial in 0..TRIALS {
-        let pts = table_one_points(&truth, &mut rng, 0.01);
+        let pts = table_one_points(&truth, &mut rng, 1.0);
         let f = fit_correlation(&pts, None).unwrap();
         let got = [
             f.correlation.c_a,
@@ -182,7 +183,7 @@ fn correlation_eq29_five_parameters() {
 fn correlation_without_friction_variation_is_refused() {
     let truth = VelocityCorrelation::paper();
     let mut rng = Pcg64::seed_from_u64(5);
-    let pts: Vec<_> = table_one_points(&truth, &mut rng, 0.01)
+    let pts: Vec<_> = table_one_points(&truth, &mut rng, 1.0)
         .into_iter()
         .filter(|p| p.mu_p == 0.5)
         .collect();

@@ -103,7 +103,7 @@ pub fn exit_stress_fraction(
         .max_by(|&a, &b| sigma_rr[a].total_cmp(&sigma_rr[b]))
         .expect("the exit bin is finite");
     let (se, sm) = (sigma_rr[exit], sigma_rr[imax]);
-    if !(sm > 0.0) {
+    if sm.is_nan() || sm <= 0.0 {
         return Err(FitError::Invalid {
             what: WHAT,
             detail: format!("maximum sigma_rr is {sm}, not positive (no compressive stress)"),

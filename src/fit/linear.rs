@@ -120,7 +120,7 @@ pub fn least_squares(
     let s = svd.S().column_vector();
     let s_max = s[0];
     let s_min = s[p - 1];
-    if !(s_max > 0.0) || s_min / s_max < MIN_SINGULAR_RATIO {
+    if s_max.is_nan() || s_max <= 0.0 || s_min / s_max < MIN_SINGULAR_RATIO {
         return Err(FitError::SingularDesign {
             what,
             detail: format!(

@@ -151,7 +151,17 @@ pub(crate) fn fit<M: NlsModel>(
     }
     let wrapped = Wrapped { model, bounds };
     let q0 = DVector::from_iterator(p, theta0.iter().zip(bounds).map(|(&t, b)| b.to_internal(t)));
-    let solver = GaussNewtonLS::new(MoreThuenteLineSearch::new())
+    // The line search may not extrapolate beyond the full Gauss-Newton step (exact for a
+    // linear model): argmin's line-search cost for GaussNewtonLS is ||r|| while its gradient
+    // is that of ||r||^2 / 2, so the Wolfe conditions are only approximate and longer steps
+    // are a risk with no benefit near a minimum.
+    let line_search = MoreThuenteLineSearch::new()
+        .with_bounds(f64::EPSILON.sqrt(), 1.0)
+        .map_err(|e| FitError::NotConverged {
+            what,
+            detail: e.to_string(),
+        })?;
+    let solver = GaussNewtonLS::new(line_search)
         .with_tolerance(1e-14)
         .map_err(|e| FitError::NotConverged {
             what,

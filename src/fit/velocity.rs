@@ -56,7 +56,7 @@ pub fn fit_velocity_constant(
     }
     let f = fit_proportional(WHAT, &x, &y, None)?;
     let (a, a_se) = f.param(0);
-    if !(a > 2.0 * a_se) {
+    if a.is_nan() || a <= 2.0 * a_se {
         return Err(FitError::NoFlow {
             what: WHAT,
             detail: format!("A = {a:.4} +- {a_se:.4} cm^2/s is not positive (no discharge?)"),
