@@ -6,6 +6,9 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
+mod bench_reader;
+mod inspect;
 mod scene_args;
 mod table2;
 mod theory;
@@ -37,6 +40,11 @@ pub enum Command {
     /// Table II: A_savage recomputed from the geometry (--savage-only), or assembled from runs.
     #[command(after_help = CONVENTIONS)]
     Table2(table2::Table2Args),
+    /// Summarise LAMMPS output files: kind, frames, first/last timestep, atoms, columns.
+    Inspect(inspect::InspectArgs),
+    /// Speed-against-error benchmarks.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 /// Parses the command line, runs the command and maps errors to a message and exit code 1.
@@ -45,6 +53,8 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Theory(c) => theory::run(c),
         Command::Table2(a) => table2::run(a),
+        Command::Inspect(a) => inspect::run(a),
+        Command::Bench(c) => bench::run(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

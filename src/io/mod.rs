@@ -1,2 +1,30 @@
 //! LAMMPS file formats, read and written: `dump custom`, `dump local`, `fix ave/time`,
 //! `fix ave/chunk` and the thermo tables of `log.lammps`.
+//!
+//! Readers stream (bounded memory), accept gzip transparently (recognised by its magic bytes),
+//! tolerate CRLF line endings, and report every problem as a [`ReadError`] naming the file, the
+//! 1-based line and what was expected. Non-finite numbers (`nan`, `inf`) are refused: LAMMPS
+//! prints them only when a run has blown up, and they would poison averages silently.
+
+mod ave;
+mod dump_custom;
+mod dump_local;
+mod error;
+mod header;
+mod input;
+mod kind;
+mod log;
+mod pipeline;
+mod rows;
+mod source;
+mod write_custom;
+mod write_local;
+
+pub use ave::{AveBlock, AveBlocks, AveFile, AveSeries, read_ave};
+pub use dump_custom::DumpCustomReader;
+pub use dump_local::{ContactColumns, DumpLocalReader, LocalFrame};
+pub use error::{ReadError, WriteError};
+pub use kind::{FileKind, detect_kind};
+pub use log::{ThermoRun, read_log};
+pub use write_custom::DumpCustomWriter;
+pub use write_local::DumpLocalWriter;

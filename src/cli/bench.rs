@@ -1,0 +1,21 @@
+//! `hopper-fit bench ...`: speed-against-error benchmarks. Each variant lives in its own file.
+
+use anyhow::Result;
+use clap::Subcommand;
+
+use super::bench_reader;
+
+/// Benchmark subcommands.
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// The `dump custom` reader: MB/s and frames/s on one thread and on all, on a generated
+    /// wedge-like dump; with --against-python, OVITO and MDAnalysis on the same file.
+    Reader(bench_reader::BenchReaderArgs),
+}
+
+/// Runs a benchmark.
+pub fn run(c: BenchCommand) -> Result<()> {
+    match c {
+        BenchCommand::Reader(a) => bench_reader::run(a),
+    }
+}

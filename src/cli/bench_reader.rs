@@ -1,0 +1,413 @@
+//! `hopper-fit bench reader`: throughput of the `dump custom` reader on a generated wedge-like
+//! dump, on one thread and on all, optionally side by side with OVITO and MDAnalysis.
+//!
+//! The generated dump has 16 columns (`id type radius mass x y z vx vy vz c_s[1..6]`, the
+//! per-atom stress times volume) and frames whose atom count falls from 40000 to 4000 as in a
+//! discharge, then restarts, until the file reaches `--size-mb`. Floats carry 6 significant
+//! digits, as LAMMPS's default `%g` dump format prints them. For MDAnalysis, which refuses a
+//! changing atom count, a second file of the same size with 4173 atoms in every frame is made.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::Serialize;
+
+use crate::frame::{ParticleFrame, SimBox};
+use crate::io::{DumpCustomReader, DumpCustomWriter};
+
+/// Arguments of `bench reader`.
+#[derive(Debug, Args)]
+pub struct BenchReaderArgs {
+    /// Size of the generated dump (MB, 10^6 bytes); at least 200 for the reported figures.
+    #[arg(long, default_value_t = 200.0)]
+    pub size_mb: f64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also time OVITO and MDAnalysis (needs `benches/setup_python.sh` run first).
+    #[arg(long)]
+    pub against_python: bool,
+    /// Python interpreter with ovito and MDAnalysis.
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/.venv-bench/bin/python"))]
+    pub python: PathBuf,
+    /// The Python benchmark script.
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/python_readers.py"))]
+    pub python_script: PathBuf,
+    /// Directory for the generated dumps (a fresh temporary directory inside it, removed at
+    /// the end).
+    #[arg(long)]
+    pub dir: Option<PathBuf>,
+    /// Timed repetitions of each Rust read (the best and the median are reported).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
+}
+
+/// One timed reader on one file.
+#[derive(Debug, Clone, Serialize)]
+pub struct ReaderResult {
+    /// Reader name.
+    pub reader: String,
+    /// `changing` (atom count changes between frames) or `constant`.
+    pub file: String,
+    /// File size (bytes).
+    pub bytes: u64,
+    /// Wall time (s), best of the repetitions.
+    pub seconds: Option<f64>,
+    /// Median wall time (s) over the repetitions.
+    pub seconds_median: Option<f64>,
+    /// Throughput (MB/s, 10^6 bytes) from the best time.
+    pub mb_per_s: Option<f64>,
+    /// Frames per second from the best time.
+    pub frames_per_s: Option<f64>,
+    /// Frames read.
+    pub frames: Option<u64>,
+    /// Why the reader failed, if it did.
+    pub error: Option<String>,
+}
+
+/// Rounds to 6 significant digits, as `%g` prints.
+fn g6(v: f64) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let k = 5 - v.abs().log10().floor() as i32;
+    if (0..=22).contains(&k) {
+        let s = 10f64.powi(k);
+        (v * s).round() / s
+    } else if (-22..0).contains(&k) {
+        let s = 10f64.powi(-k);
+        (v / s).round() * s
+    } else {
+        v
+    }
+}
+
+/// A wedge-like frame: particles in a 60-degree wedge (apex at the origin, axis +z, periodic
+/// y of 1 cm), radial inflow v_r = -A/r plus noise, stress-like values.
+fn wedge_frame(rng: &mut Pcg64, timestep: u64, n: usize) -> ParticleFrame {
+    let half = 30f64.to_radians();
+    let (r1, ly, a_flux) = (1.0, 1.0, 5.0);
+    // Fill radius so that n particles of ~0.1 cm sit at packing ~0.6.
+    let area = n as f64 * 0.1f64.powi(3) / 0.6 / ly;
+    let r2 = (r1 * r1 + area / half).sqrt();
+    let mut f = ParticleFrame {
+        timestep,
+        time: None,
+        sim_box: SimBox {
+            lo: [-r2 * half.sin() - 0.1, 0.0, -0.1],
+            hi: [r2 * half.sin() + 0.1, ly, r2 + 0.1],
+            tilt: None,
+            boundary: ["ff".into(), "pp".into(), "ff".into()],
+        },
+        ..ParticleFrame::default()
+    };
+    let mut radius = Vec::with_capacity(n);
+    let mut mass = Vec::with_capacity(n);
+    let mut vel = Vec::with_capacity(n);
+    let mut stress: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(n)).collect();
+    let mut types = Vec::with_capacity(n);
+    for k in 0..n {
+        let r = (r1 * r1 + rng.random::<f64>() * (r2 * r2 - r1 * r1)).sqrt();
+        let th = (rng.random::<f64>() * 2.0 - 1.0) * half;
+        let y = rng.random::<f64>() * ly;
+        let rad = 0.05 * (0.9 + 0.2 * rng.random::<f64>());
+        f.id.push(k as u64 + 1);
+        types.push(1 + (k % 2) as u32);
+        radius.push(g6(rad));
+        mass.push(g6(2.5 * 4.0 / 3.0 * std::f64::consts::PI * rad.powi(3)));
+        f.pos.push([g6(r * th.sin()), g6(y), g6(r * th.cos())]);
+        let vr = -a_flux / r * (1.0 + 0.1 * (rng.random::<f64>() - 0.5));
+        vel.push([
+            g6(vr * th.sin() + 0.5 * (rng.random::<f64>() - 0.5)),
+            g6(0.3 * (rng.random::<f64>() - 0.5)),
+            g6(vr * th.cos() + 0.5 * (rng.random::<f64>() - 0.5)),
+        ]);
+        let p = 981.0 * 2.5 * 0.6 * (r2 - r) * 5e-4;
+        for (c, s) in stress.iter_mut().enumerate() {
+            let scale = if c < 3 { -p } else { 0.2 * p };
+            s.push(g6(scale * (1.0 + 0.5 * (rng.random::<f64>() - 0.5))));
+        }
+    }
+    f.atom_type = Some(types);
+    f.radius = Some(radius);
+    f.mass = Some(mass);
+    f.vel = Some(vel);
+    for (c, s) in stress.into_iter().enumerate() {
+        f.extra.insert(format!("c_s[{}]", c + 1), s);
+    }
+    f
+}
+
+/// Writes a dump of at least `bytes` bytes; `counts` gives the atom count of frame k.
+fn generate(path: &Path, bytes: u64, counts: impl Fn(usize) -> usize) -> Result<(u64, u64)> {
+    let mut rng = Pcg64::seed_from_u64(2026);
+    let mut w = DumpCustomWriter::create(path)?;
+    let (mut frames, mut atoms) = (0u64, 0u64);
+    while std::fs::metadata(path).map_or(0, |m| m.len()) < bytes {
+        let n = counts(frames as usize);
+        w.write_frame(&wedge_frame(&mut rng, frames * 1000, n))?;
+        frames += 1;
+        atoms += n as u64;
+        // The writer buffers; the size check lags by at most its buffer (1 MiB).
+    }
+    w.finish()?;
+    Ok((frames, atoms))
+}
+
+fn time_rust(path: &Path, threads: usize, repeat: usize, expect: (u64, u64)) -> Result<Vec<f64>> {
+    let mut times = Vec::new();
+    for _ in 0..repeat.max(1) {
+        let t0 = Instant::now();
+        let (mut frames, mut atoms) = (0u64, 0u64);
+        for f in DumpCustomReader::open(path)?.threads(threads) {
+            let f = f?;
+            frames += 1;
+            atoms += f.len() as u64;
+        }
+        times.push(t0.elapsed().as_secs_f64());
+        if (frames, atoms) != expect {
+            bail!(
+                "read {frames} frames / {atoms} atoms from {}, wrote {} / {}",
+                path.display(),
+                expect.0,
+                expect.1
+            );
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(times)
+}
+
+fn rust_result(name: String, file: &str, bytes: u64, frames: u64, times: &[f64]) -> ReaderResult {
+    let best = times[0];
+    ReaderResult {
+        reader: name,
+        file: file.into(),
+        bytes,
+        seconds: Some(best),
+        seconds_median: Some(times[times.len() / 2]),
+        mb_per_s: Some(bytes as f64 / 1e6 / best),
+        frames_per_s: Some(frames as f64 / best),
+        frames: Some(frames),
+        error: None,
+    }
+}
+
+#[derive(serde::Deserialize)]
+struct PyRow {
+    reader: String,
+    version: String,
+    file: String,
+    bytes: u64,
+    seconds: f64,
+    frames: Option<u64>,
+    error: Option<String>,
+}
+
+fn run_python(a: &BenchReaderArgs, changing: &Path, constant: &Path) -> Result<Vec<ReaderResult>> {
+    if !a.python.exists() {
+        bail!(
+            "{} not found: run benches/setup_python.sh first (a venv with ovito and MDAnalysis)",
+            a.python.display()
+        );
+    }
+    let out = Command::new(&a.python)
+        .arg(&a.python_script)
+        .arg("--file")
+        .arg(changing)
+        .arg("--constant-file")
+        .arg(constant)
+        .arg("--json")
+        .output()
+        .with_context(|| format!("running {}", a.python_script.display()))?;
+    if !out.status.success() {
+        bail!(
+            "{} failed: {}",
+            a.python_script.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let mut rows = Vec::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let Ok(r) = serde_json::from_str::<PyRow>(line) else {
+            continue;
+        };
+        let ok = r.error.is_none();
+        rows.push(ReaderResult {
+            reader: format!("{} {}", r.reader, r.version),
+            file: r.file,
+            bytes: r.bytes,
+            seconds: Some(r.seconds),
+            seconds_median: None,
+            mb_per_s: ok.then(|| r.bytes as f64 / 1e6 / r.seconds),
+            frames_per_s: r.frames.filter(|_| ok).map(|f| f as f64 / r.seconds),
+            frames: r.frames,
+            error: r.error,
+        });
+    }
+    Ok(rows)
+}
+
+#[derive(Serialize)]
+struct Report {
+    cores: usize,
+    size_mb: f64,
+    frames_changing: u64,
+    frames_constant: Option<u64>,
+    results: Vec<ReaderResult>,
+    ratios: Vec<Ratio>,
+}
+
+#[derive(Serialize)]
+struct Ratio {
+    rust: String,
+    other: String,
+    file: String,
+    speedup: f64,
+}
+
+/// A scratch directory removed when dropped (also when the benchmark fails part way).
+struct ScratchDir(PathBuf);
+
+impl ScratchDir {
+    fn create(base: &Path) -> Result<Self> {
+        let dir = base.join(format!("hopper-fit-bench-reader-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
+        Ok(ScratchDir(dir))
+    }
+    fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for ScratchDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Runs the benchmark.
+pub fn run(a: BenchReaderArgs) -> Result<()> {
+    let base = a.dir.clone().unwrap_or_else(std::env::temp_dir);
+    let tmp = ScratchDir::create(&base)?;
+    let bytes = (a.size_mb * 1e6) as u64;
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let changing = tmp.path().join("wedge_changing.dump");
+    let t0 = Instant::now();
+    let discharge = |k: usize| 40_000 - (k * 1_500) % 36_000;
+    let (frames_c, atoms_c) = generate(&changing, bytes, discharge)?;
+    let size_c = std::fs::metadata(&changing)?.len();
+    eprintln!(
+        "generated {} ({:.1} MB, {frames_c} frames, 40000 -> 4000 atoms) in {:.1} s",
+        changing.display(),
+        size_c as f64 / 1e6,
+        t0.elapsed().as_secs_f64()
+    );
+    let mut results = Vec::new();
+    let mut configs = vec![(1usize, "hopper-fit 1 thread".to_string())];
+    if cores > 1 {
+        configs.push((cores, format!("hopper-fit {cores} threads")));
+    }
+    for (threads, name) in &configs {
+        let times = time_rust(&changing, *threads, a.repeat, (frames_c, atoms_c))?;
+        results.push(rust_result(
+            name.clone(),
+            "changing",
+            size_c,
+            frames_c,
+            &times,
+        ));
+    }
+    let mut frames_k = None;
+    if a.against_python {
+        let constant = tmp.path().join("wedge_constant.dump");
+        let (frames, atoms) = generate(&constant, bytes, |_| 4173)?;
+        let size = std::fs::metadata(&constant)?.len();
+        frames_k = Some(frames);
+        eprintln!(
+            "generated {} ({:.1} MB, {frames} frames of 4173 atoms, for MDAnalysis)",
+            constant.display(),
+            size as f64 / 1e6
+        );
+        for (threads, name) in &configs {
+            let times = time_rust(&constant, *threads, a.repeat, (frames, atoms))?;
+            results.push(rust_result(name.clone(), "constant", size, frames, &times));
+        }
+        eprintln!("running {} ...", a.python_script.display());
+        results.extend(run_python(&a, &changing, &constant)?);
+    }
+    let mut ratios = Vec::new();
+    for r in results
+        .iter()
+        .filter(|r| r.reader.starts_with("hopper-fit"))
+    {
+        for o in results
+            .iter()
+            .filter(|o| !o.reader.starts_with("hopper-fit") && o.file == r.file)
+        {
+            if let (Some(x), Some(y)) = (r.mb_per_s, o.mb_per_s) {
+                ratios.push(Ratio {
+                    rust: r.reader.clone(),
+                    other: o.reader.clone(),
+                    file: r.file.clone(),
+                    speedup: x / y,
+                });
+            }
+        }
+    }
+    let report = Report {
+        cores,
+        size_mb: size_c as f64 / 1e6,
+        frames_changing: frames_c,
+        frames_constant: frames_k,
+        results,
+        ratios,
+    };
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print_table(&report);
+    }
+    Ok(())
+}
+
+fn print_table(r: &Report) {
+    let f = |v: Option<f64>, p: usize| v.map_or_else(|| "-".into(), |v| format!("{v:.p$}"));
+    println!(
+        "dump custom read throughput ({} cores; MB = 10^6 bytes; Rust: best of repeats)",
+        r.cores
+    );
+    println!(
+        "{:<28} {:<9} {:>8} {:>9} {:>9} {:>10} {:>9}",
+        "reader", "file", "MB", "s", "s median", "MB/s", "frames/s"
+    );
+    for x in &r.results {
+        println!(
+            "{:<28} {:<9} {:>8.1} {:>9} {:>9} {:>10} {:>9}",
+            x.reader,
+            x.file,
+            x.bytes as f64 / 1e6,
+            f(x.seconds, 3),
+            f(x.seconds_median, 3),
+            f(x.mb_per_s, 1),
+            f(x.frames_per_s, 1)
+        );
+        if let Some(e) = &x.error {
+            println!("    failed: {e}");
+        }
+    }
+    if !r.ratios.is_empty() {
+        println!("speed-ups (same file, MB/s ratio):");
+        for q in &r.ratios {
+            println!(
+                "  {:<28} / {:<24} ({:<8}) = {:>6.1}x",
+                q.rust, q.other, q.file, q.speedup
+            );
+        }
+    }
+}

@@ -1,0 +1,350 @@
+//! `dump custom` reader: streams [`ParticleFrame`]s frame by frame, with bounded memory.
+//!
+//! Columns are found by name, in any order and any subset. Required: `id` and a full position
+//! triple, taken by preference from `x y z`, then unwrapped `xu yu zu`, then scaled `xs ys zs`,
+//! then `xsu ysu zsu` (scaled ones are unscaled with the frame's box, triclinic included).
+//! Optional: `type`, `radius` (or `diameter`, halved), `mass`, `vx vy vz`. Every other column
+//! (including unused position variants) goes to `extra` under its LAMMPS name.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use crate::frame::{ParticleFrame, SimBox};
+
+use super::error::ReadError;
+use super::header::{Header, Section};
+use super::input::Stream;
+use super::pipeline::{Ordered, ordered};
+use super::rows::{Kind, parse_rows};
+use super::source::{
+    Input, RawFrame, Splitter, check_count, expand_patterns, sort_by_first_timestep,
+};
+
+/// Which position columns a file gives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Coords {
+    Wrapped,
+    Unwrapped,
+    Scaled,
+    ScaledUnwrapped,
+}
+
+const POSITION_SETS: [(Coords, [&str; 3]); 4] = [
+    (Coords::Wrapped, ["x", "y", "z"]),
+    (Coords::Unwrapped, ["xu", "yu", "zu"]),
+    (Coords::Scaled, ["xs", "ys", "zs"]),
+    (Coords::ScaledUnwrapped, ["xsu", "ysu", "zsu"]),
+];
+
+/// Where each named column goes.
+#[derive(Debug)]
+struct AtomLayout {
+    kinds: Vec<Kind>,
+    id: usize,
+    atom_type: Option<usize>,
+    coords: Coords,
+    pos: [usize; 3],
+    vel: Option<[usize; 3]>,
+    radius: Option<(usize, f64)>,
+    mass: Option<usize>,
+    extra: Vec<(String, usize)>,
+}
+
+impl AtomLayout {
+    fn new(names: &[String], file: &Path, line: u64) -> Result<Self, ReadError> {
+        let mut kinds = Vec::with_capacity(names.len());
+        let (mut nint, mut nfloat) = (0, 0);
+        let mut id = None;
+        let mut atom_type = None;
+        let mut float_of = std::collections::HashMap::new();
+        for name in names {
+            if name == "id" || name == "type" {
+                if name == "id" {
+                    id = Some(nint);
+                } else {
+                    atom_type = Some(nint);
+                }
+                kinds.push(Kind::Int(nint));
+                nint += 1;
+            } else {
+                float_of.insert(name.as_str(), nfloat);
+                kinds.push(Kind::Float(nfloat));
+                nfloat += 1;
+            }
+        }
+        let found = || names.join(" ");
+        let id = id.ok_or_else(|| {
+            ReadError::format(
+                file,
+                line,
+                format!(
+                    "expected an `id` column in `ITEM: ATOMS`, found `{}`",
+                    found()
+                ),
+            )
+        })?;
+        let mut used = std::collections::HashSet::new();
+        let triple = |set: [&str; 3]| -> Option<[usize; 3]> {
+            Some([
+                *float_of.get(set[0])?,
+                *float_of.get(set[1])?,
+                *float_of.get(set[2])?,
+            ])
+        };
+        let (coords, pos, set) = POSITION_SETS
+            .iter()
+            .find_map(|(c, set)| triple(*set).map(|p| (*c, p, set)))
+            .ok_or_else(|| {
+                ReadError::format(
+                    file,
+                    line,
+                    format!(
+                        "expected position columns `x y z` (or `xu yu zu`, `xs ys zs`, \
+                         `xsu ysu zsu`) in `ITEM: ATOMS`, found `{}`",
+                        found()
+                    ),
+                )
+            })?;
+        used.extend(set.iter().copied());
+        let vel = triple(["vx", "vy", "vz"]);
+        if vel.is_some() {
+            used.extend(["vx", "vy", "vz"]);
+        }
+        let radius = if let Some(&r) = float_of.get("radius") {
+            used.insert("radius");
+            Some((r, 1.0))
+        } else if let Some(&d) = float_of.get("diameter") {
+            used.insert("diameter");
+            Some((d, 0.5))
+        } else {
+            None
+        };
+        let mass = float_of.get("mass").copied();
+        if mass.is_some() {
+            used.insert("mass");
+        }
+        let extra = names
+            .iter()
+            .filter(|n| *n != "id" && *n != "type" && !used.contains(n.as_str()))
+            .map(|n| (n.clone(), float_of[n.as_str()]))
+            .collect();
+        Ok(AtomLayout {
+            kinds,
+            id,
+            atom_type,
+            coords,
+            pos,
+            vel,
+            radius,
+            mass,
+            extra,
+        })
+    }
+}
+
+/// Maps scaled coordinates (fractions of the box edge vectors) to positions.
+fn unscale(b: &SimBox, s: [f64; 3]) -> [f64; 3] {
+    let l = b.lengths();
+    let [xy, xz, yz] = b.tilt.unwrap_or([0.0; 3]);
+    [
+        b.lo[0] + s[0] * l[0] + s[1] * xy + s[2] * xz,
+        b.lo[1] + s[1] * l[1] + s[2] * yz,
+        b.lo[2] + s[2] * l[2],
+    ]
+}
+
+/// Parses one raw frame into a [`ParticleFrame`].
+fn parse_frame(raw: RawFrame) -> Result<ParticleFrame, ReadError> {
+    check_count(&raw, "atom")?;
+    let h = &raw.header;
+    let layout = AtomLayout::new(&h.columns, &raw.file, h.columns_line)?;
+    let parsed = parse_rows(&raw.file, &raw.block, &layout.kinds, &h.columns);
+    let mut parsed = if raw.block.unterminated {
+        parsed.map_err(ReadError::into_truncation)?
+    } else {
+        parsed?
+    };
+    let id = std::mem::take(&mut parsed.ints[layout.id]);
+    let atom_type = match layout.atom_type {
+        None => None,
+        Some(t) => {
+            let types = &parsed.ints[t];
+            if let Some(k) = types.iter().position(|&v| v > u64::from(u32::MAX)) {
+                return Err(ReadError::format(
+                    &raw.file,
+                    raw.block.first_line + k as u64,
+                    format!(
+                        "column `type`: expected an atom type below 2^32, found {}",
+                        types[k]
+                    ),
+                ));
+            }
+            Some(types.iter().map(|&v| v as u32).collect())
+        }
+    };
+    let fl = &mut parsed.floats;
+    let [ix, iy, iz] = layout.pos;
+    let mut pos: Vec<[f64; 3]> = fl[ix]
+        .iter()
+        .zip(&fl[iy])
+        .zip(&fl[iz])
+        .map(|((&x, &y), &z)| [x, y, z])
+        .collect();
+    if matches!(layout.coords, Coords::Scaled | Coords::ScaledUnwrapped) {
+        for p in &mut pos {
+            *p = unscale(&h.sim_box, *p);
+        }
+    }
+    let vel = layout.vel.map(|[a, b, c]| {
+        fl[a]
+            .iter()
+            .zip(&fl[b])
+            .zip(&fl[c])
+            .map(|((&x, &y), &z)| [x, y, z])
+            .collect()
+    });
+    let radius = layout.radius.map(|(r, factor)| {
+        let mut v = std::mem::take(&mut fl[r]);
+        if factor != 1.0 {
+            v.iter_mut().for_each(|x| *x *= factor);
+        }
+        v
+    });
+    let mass = layout.mass.map(|m| std::mem::take(&mut fl[m]));
+    let extra = layout
+        .extra
+        .into_iter()
+        .map(|(name, k)| (name, std::mem::take(&mut fl[k])))
+        .collect();
+    Ok(ParticleFrame {
+        timestep: h.timestep,
+        time: h.time,
+        sim_box: raw.header.sim_box,
+        id,
+        atom_type,
+        radius,
+        mass,
+        pos,
+        vel,
+        extra,
+    })
+}
+
+enum State {
+    Ready(Splitter),
+    Parallel(Ordered<ParticleFrame>),
+    Done,
+}
+
+/// Streaming `dump custom` reader: an iterator of `Result<ParticleFrame, ReadError>`, one item
+/// per frame, in timestep order across files. After an error (for instance a truncated last
+/// frame) the iterator ends; the frames before it have already been delivered intact.
+///
+/// ```no_run
+/// use hopper_fit::io::DumpCustomReader;
+/// for frame in DumpCustomReader::open_many(&["run/dump.*.gz"])?.threads(0) {
+///     let frame = frame?;
+///     println!("{} {}", frame.timestep, frame.len());
+/// }
+/// # Ok::<(), hopper_fit::io::ReadError>(())
+/// ```
+pub struct DumpCustomReader {
+    state: State,
+    threads: usize,
+    files: Vec<PathBuf>,
+    units: Option<String>,
+    columns: Vec<String>,
+}
+
+impl DumpCustomReader {
+    /// Reads one file (plain or gzip, recognised by content).
+    pub fn open(path: impl AsRef<Path>) -> Result<Self, ReadError> {
+        let path = path.as_ref().to_path_buf();
+        let (files, first) = sort_by_first_timestep(vec![path], Section::Atoms)?;
+        Ok(Self::from_files(files, first))
+    }
+
+    /// Reads many files: names and glob patterns, put in order of their first timestep.
+    pub fn open_many<P: AsRef<str>>(patterns: &[P]) -> Result<Self, ReadError> {
+        let files = expand_patterns(patterns)?;
+        let (files, first) = sort_by_first_timestep(files, Section::Atoms)?;
+        Ok(Self::from_files(files, first))
+    }
+
+    /// Reads a stream (already decompressed); `name` is used in error messages.
+    pub fn from_reader(reader: impl std::io::Read + Send + 'static, name: &str) -> Self {
+        let stream: Stream = Box::new(reader);
+        DumpCustomReader {
+            state: State::Ready(Splitter::new(
+                vec![Input::Stream(stream, Arc::from(Path::new(name)))],
+                Section::Atoms,
+            )),
+            threads: 1,
+            files: vec![PathBuf::from(name)],
+            units: None,
+            columns: Vec::new(),
+        }
+    }
+
+    fn from_files(files: Vec<PathBuf>, first: Header) -> Self {
+        let inputs = files.iter().cloned().map(Input::Path).collect();
+        DumpCustomReader {
+            state: State::Ready(Splitter::new(inputs, Section::Atoms)),
+            threads: 1,
+            files,
+            units: first.units,
+            columns: first.columns,
+        }
+    }
+
+    /// Number of parsing threads: 1 (the default) parses in the calling thread; 0 means one per
+    /// available core. With more than one, a splitter thread feeds worker threads and frames
+    /// still come out in order. Takes effect if set before the first frame is read.
+    pub fn threads(mut self, threads: usize) -> Self {
+        self.threads = if threads == 0 {
+            std::thread::available_parallelism().map_or(1, usize::from)
+        } else {
+            threads
+        };
+        self
+    }
+
+    /// The files read, in reading order.
+    pub fn files(&self) -> &[PathBuf] {
+        &self.files
+    }
+
+    /// Column names of the first frame (`ITEM: ATOMS`) in file order; empty for a stream.
+    pub fn columns(&self) -> &[String] {
+        &self.columns
+    }
+
+    /// The unit style of the first file (`ITEM: UNITS`), if it records one.
+    pub fn units(&self) -> Option<&str> {
+        self.units.as_deref()
+    }
+}
+
+impl Iterator for DumpCustomReader {
+    type Item = Result<ParticleFrame, ReadError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.threads > 1 && matches!(self.state, State::Ready(_)) {
+            if let State::Ready(splitter) = std::mem::replace(&mut self.state, State::Done) {
+                match ordered(splitter, self.threads, parse_frame) {
+                    Ok(o) => self.state = State::Parallel(o),
+                    Err(e) => return Some(Err(e)),
+                }
+            }
+        }
+        let item = match &mut self.state {
+            State::Done => return None,
+            State::Parallel(o) => o.next(),
+            State::Ready(splitter) => splitter.next().map(|r| r.and_then(parse_frame)),
+        };
+        if !matches!(item, Some(Ok(_))) {
+            self.state = State::Done;
+        }
+        item
+    }
+}

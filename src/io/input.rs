@@ -1,0 +1,264 @@
+//! Byte-level input: opening a file with transparent gzip, and a line source that hands out
+//! header lines one by one and blocks of data lines in one piece, tracking line numbers,
+//! without a heap allocation per data line.
+
+use std::fs::File;
+use std::io::{Read, Seek, SeekFrom};
+use std::path::Path;
+use std::sync::Arc;
+
+use flate2::read::MultiGzDecoder;
+
+use super::error::{ReadError, excerpt};
+
+/// A boxed byte stream that can move to a reader thread.
+pub(crate) type Stream = Box<dyn Read + Send>;
+
+/// Opens `path` for reading; a gzip stream is recognised by its magic bytes (1f 8b), whatever
+/// the file is called, and decompressed on the fly (concatenated gzip members included).
+pub(crate) fn open_stream(path: &Path) -> Result<Stream, ReadError> {
+    let open_err = |source| ReadError::Open {
+        file: path.to_path_buf(),
+        source,
+    };
+    let mut file = File::open(path).map_err(open_err)?;
+    let mut magic = [0u8; 2];
+    let mut got = 0;
+    while got < 2 {
+        match file.read(&mut magic[got..]) {
+            Ok(0) => break,
+            Ok(k) => got += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(open_err(e)),
+        }
+    }
+    file.seek(SeekFrom::Start(0)).map_err(open_err)?;
+    if got == 2 && magic == [0x1f, 0x8b] {
+        Ok(Box::new(MultiGzDecoder::new(file)))
+    } else {
+        Ok(Box::new(file))
+    }
+}
+
+/// Largest header line accepted; a longer one means the file is not what it claims to be.
+const MAX_HEADER_LINE: usize = 1 << 20;
+/// Initial buffer size; it grows to hold the largest frame.
+const INITIAL_BUFFER: usize = 1 << 20;
+
+/// A run of consecutive data lines taken in one piece.
+#[derive(Debug, Default)]
+pub(crate) struct Block {
+    /// The bytes of the lines, newlines included.
+    pub bytes: Vec<u8>,
+    /// Number of lines in `bytes` (the last one may lack its newline, see `unterminated`).
+    pub lines: u64,
+    /// Line number of the first line (1-based).
+    pub first_line: u64,
+    /// The block stopped early at a line starting with `ITEM:` (that line is not included).
+    pub stopped_at_item: bool,
+    /// The last line has no newline: the input ended inside it.
+    pub unterminated: bool,
+}
+
+/// Line source over a byte stream.
+pub(crate) struct ByteLines {
+    src: Stream,
+    /// The file the stream comes from, for error messages.
+    pub file: Arc<Path>,
+    buf: Vec<u8>,
+    pos: usize,
+    len: usize,
+    eof: bool,
+    /// 1-based number of the next line to be handed out.
+    line: u64,
+    /// Set when `next_line` handed out a last line that had no newline (the input was cut).
+    pub unterminated_line: Option<u64>,
+}
+
+impl ByteLines {
+    pub(crate) fn new(src: Stream, file: Arc<Path>) -> Self {
+        ByteLines {
+            src,
+            file,
+            buf: vec![0; INITIAL_BUFFER],
+            pos: 0,
+            len: 0,
+            eof: false,
+            line: 1,
+            unterminated_line: None,
+        }
+    }
+
+    /// Opens a file (gzip or plain).
+    pub(crate) fn open(path: &Path) -> Result<Self, ReadError> {
+        Ok(Self::new(open_stream(path)?, Arc::from(path)))
+    }
+
+    /// 1-based number of the next line.
+    pub(crate) fn line(&self) -> u64 {
+        self.line
+    }
+
+    /// Reads more input after what is buffered; sets `eof` when the stream is exhausted.
+    fn fill(&mut self) -> Result<(), ReadError> {
+        if self.pos > 0 {
+            self.buf.copy_within(self.pos..self.len, 0);
+            self.len -= self.pos;
+            self.pos = 0;
+        }
+        // Keep reads large: grow when less than a quarter of the buffer is free.
+        if self.buf.len() - self.len < self.buf.len() / 4 {
+            let grown = self.buf.len() * 2;
+            self.buf.resize(grown, 0);
+        }
+        loop {
+            match self.src.read(&mut self.buf[self.len..]) {
+                Ok(0) => {
+                    self.eof = true;
+                    return Ok(());
+                }
+                Ok(k) => {
+                    self.len += k;
+                    return Ok(());
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(source) => {
+                    return Err(ReadError::Io {
+                        file: self.file.to_path_buf(),
+                        line: self.line,
+                        source,
+                    });
+                }
+            }
+        }
+    }
+
+    /// The next line as text without its line ending, with its line number; `None` at the end
+    /// of the input.
+    pub(crate) fn next_line(&mut self) -> Result<Option<(u64, String)>, ReadError> {
+        let mut scanned = 0;
+        loop {
+            let avail = &self.buf[self.pos + scanned..self.len];
+            if let Some(k) = memchr::memchr(b'\n', avail) {
+                let end = self.pos + scanned + k;
+                let text = String::from_utf8_lossy(&self.buf[self.pos..end])
+                    .trim_end_matches('\r')
+                    .to_string();
+                self.pos = end + 1;
+                let n = self.line;
+                self.line += 1;
+                return Ok(Some((n, text)));
+            }
+            scanned = self.len - self.pos;
+            if scanned > MAX_HEADER_LINE {
+                return Err(ReadError::format(
+                    &self.file,
+                    self.line,
+                    format!(
+                        "expected a header line, found more than {MAX_HEADER_LINE} bytes without a newline (`{}`)",
+                        excerpt(&self.buf[self.pos..self.pos + 40])
+                    ),
+                ));
+            }
+            if self.eof {
+                if self.pos == self.len {
+                    return Ok(None);
+                }
+                let text = String::from_utf8_lossy(&self.buf[self.pos..self.len])
+                    .trim_end_matches('\r')
+                    .to_string();
+                self.pos = self.len;
+                let n = self.line;
+                self.line += 1;
+                self.unterminated_line = Some(n);
+                return Ok(Some((n, text)));
+            }
+            self.fill()?;
+        }
+    }
+
+    /// Takes up to `n` data lines in one block. Stops early at the end of the input or at a
+    /// line that starts with `ITEM:` (a new section: the count in the header was too large),
+    /// which is left for the next call.
+    pub(crate) fn take_lines(&mut self, n: u64) -> Result<Block, ReadError> {
+        let first_line = self.line;
+        let mut count = 0u64;
+        let mut rel = 0usize; // scan position relative to self.pos, always at a line start
+        let mut stopped_at_item = false;
+        let mut unterminated = false;
+        while count < n {
+            let start = self.pos + rel;
+            if self.len - start < 5 && !self.eof {
+                self.fill()?;
+                continue;
+            }
+            if self.buf[start..self.len].starts_with(b"ITEM:") {
+                stopped_at_item = true;
+                break;
+            }
+            match memchr::memchr(b'\n', &self.buf[start..self.len]) {
+                Some(k) => {
+                    rel += k + 1;
+                    count += 1;
+                }
+                None if self.eof => {
+                    if start < self.len {
+                        rel = self.len - self.pos;
+                        count += 1;
+                        unterminated = true;
+                    }
+                    break;
+                }
+                None => self.fill()?,
+            }
+        }
+        let bytes = self.buf[self.pos..self.pos + rel].to_vec();
+        self.pos += rel;
+        self.line += count;
+        Ok(Block {
+            bytes,
+            lines: count,
+            first_line,
+            stopped_at_item,
+            unterminated,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lines(text: &'static [u8]) -> ByteLines {
+        ByteLines::new(Box::new(text), Arc::from(Path::new("t.txt")))
+    }
+
+    #[test]
+    fn header_lines_strip_crlf_and_count() {
+        let mut l = lines(b"a\r\nb\nc");
+        assert_eq!(l.next_line().unwrap(), Some((1, "a".into())));
+        assert_eq!(l.next_line().unwrap(), Some((2, "b".into())));
+        assert_eq!(l.next_line().unwrap(), Some((3, "c".into())));
+        assert_eq!(l.next_line().unwrap(), None);
+    }
+
+    #[test]
+    fn block_stops_at_item_and_eof() {
+        let mut l = lines(b"1 2\n3 4\nITEM: X\n5 6\n7");
+        let b = l.take_lines(5).unwrap();
+        assert_eq!((b.lines, b.stopped_at_item, b.first_line), (2, true, 1));
+        assert_eq!(b.bytes, b"1 2\n3 4\n");
+        assert_eq!(l.next_line().unwrap(), Some((3, "ITEM: X".into())));
+        let b = l.take_lines(5).unwrap();
+        assert_eq!((b.lines, b.unterminated), (2, true));
+        assert_eq!(b.first_line, 4);
+    }
+
+    #[test]
+    fn exact_block_leaves_rest() {
+        let mut l = lines(b"1\n2\n3\n");
+        let b = l.take_lines(2).unwrap();
+        assert_eq!((b.lines, b.unterminated), (2, false));
+        assert_eq!(l.next_line().unwrap(), Some((3, "3".into())));
+    }
+}
