@@ -6,6 +6,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
+mod bench_theory;
 mod scene_args;
 mod table2;
 mod theory;
@@ -37,6 +39,9 @@ pub enum Command {
     /// Table II: A_savage recomputed from the geometry (--savage-only), or assembled from runs.
     #[command(after_help = CONVENTIONS)]
     Table2(table2::Table2Args),
+    /// Speed-against-error benchmarks.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 /// Parses the command line, runs the command and maps errors to a message and exit code 1.
@@ -45,6 +50,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Theory(c) => theory::run(c),
         Command::Table2(a) => table2::run(a),
+        Command::Bench(c) => bench::run(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

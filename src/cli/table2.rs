@@ -1,13 +1,125 @@
-//! `hopper-fit table2`.
+//! `hopper-fit table2`: Table II of the paper. `--savage-only` recomputes the A_savage column
+//! (Eq. 8) from the tabulated k_fitted and the Table I geometry, beside the paper's value.
 
 use anyhow::{Result, bail};
 use clap::Args;
+use serde::Serialize;
+
+use crate::scene::system;
+use crate::theory::table_two::table_two;
+
+use super::theory::{RHO_BULK_DEFAULT, markdown, savage_model};
 
 /// Arguments of `table2`.
 #[derive(Debug, Args)]
-pub struct Table2Args {}
+pub struct Table2Args {
+    /// Only the Savage column: A_savage from Table II's k_fitted and the Table I geometry
+    /// (exit radius r1 + d_p/2, see --help), beside the paper's value.
+    #[arg(long)]
+    pub savage_only: bool,
+    /// Print JSON (a list of rows) instead of a Markdown table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One row of `table2 --savage-only`.
+#[derive(Debug, Clone, Serialize)]
+pub struct SavageRow {
+    /// System name.
+    pub system: String,
+    /// Table II's fitted stress ratio.
+    pub k_fitted: f64,
+    /// Geometric exit radius d0 / (2 sin(theta_w/2)) (cm).
+    pub r1_cm: f64,
+    /// Exit radius used in Eq. 8, r1 + d_p/2 (cm).
+    pub r_exit_cm: f64,
+    /// Free-surface radius (cm).
+    pub r2_cm: f64,
+    /// Eq. 8 (cm^2/s).
+    #[serde(rename = "A_savage")]
+    pub a_savage: f64,
+    /// Table II's A_savage (cm^2/s).
+    #[serde(rename = "A_savage_paper")]
+    pub a_savage_paper: f64,
+    /// A_savage / A_savage_paper - 1.
+    pub rel_diff: f64,
+}
+
+/// The Savage column for S1-S31.
+pub fn savage_rows() -> Result<Vec<SavageRow>> {
+    table_two()?
+        .into_iter()
+        .map(|row| {
+            let scene = system(&row.system)?;
+            // The density cancels in A; any positive value will do.
+            let model = savage_model(&scene, row.k_fitted, RHO_BULK_DEFAULT)?;
+            let a = model.velocity_constant();
+            Ok(SavageRow {
+                system: row.system.clone(),
+                k_fitted: row.k_fitted,
+                r1_cm: scene.geometry.r1(),
+                r_exit_cm: model.r1,
+                r2_cm: model.r2,
+                a_savage: a,
+                a_savage_paper: row.a_savage,
+                rel_diff: a / row.a_savage - 1.0,
+            })
+        })
+        .collect()
+}
 
 /// Runs `table2`.
-pub fn run(_a: Table2Args) -> Result<()> {
-    bail!("not implemented yet (issue 2)")
+pub fn run(a: Table2Args) -> Result<()> {
+    if !a.savage_only {
+        bail!(
+            "table2 without --savage-only (assembling Table II from runs) is not implemented yet"
+        );
+    }
+    let rows = savage_rows()?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    let text: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.system.clone(),
+                format!("{:.2}", r.k_fitted),
+                format!("{:.4}", r.r1_cm),
+                format!("{:.4}", r.r_exit_cm),
+                format!("{:.4}", r.r2_cm),
+                format!("{:.3}", r.a_savage),
+                format!("{:.3}", r.a_savage_paper),
+                format!("{:+.2} %", 100.0 * r.rel_diff),
+            ]
+        })
+        .collect();
+    print!(
+        "{}",
+        markdown(
+            &[
+                "system",
+                "k_fitted",
+                "r1 (cm)",
+                "r1 + d_p/2 (cm)",
+                "r2 (cm)",
+                "A_savage (Eq. 8)",
+                "A_savage (paper)",
+                "rel. diff",
+            ],
+            &text
+        )
+    );
+    let worst = rows
+        .iter()
+        .max_by(|x, y| x.rel_diff.abs().total_cmp(&y.rel_diff.abs()));
+    if let Some(w) = worst {
+        println!(
+            "\nmax |rel. diff| = {:.2} % ({})",
+            100.0 * w.rel_diff.abs(),
+            w.system
+        );
+    }
+    Ok(())
 }
