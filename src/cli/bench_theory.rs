@@ -26,7 +26,7 @@ pub struct BenchTheoryArgs {
     #[arg(long, default_value_t = 7)]
     pub repeats: usize,
     /// Profile intervals per solve (radii from the exit to the free surface).
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = 10)]
     pub points: usize,
     /// Print JSON instead of Markdown.
     #[arg(long)]
@@ -65,9 +65,9 @@ pub struct BenchReport {
     pub savage_ns_per_point: f64,
 }
 
-const RTOLS: [f64; 10] = [
-    1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12,
-];
+const RTOLS: [f64; 4] = [1e-3, 1e-6, 1e-9, 1e-12];
+/// Root tolerance (in ln I) of the Eq. 19 rows; their error is the model error of Eq. 19.
+const APPROX_TOL: f64 = 1e-12;
 const REFERENCE_RTOL: f64 = 1e-13;
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -148,12 +148,12 @@ pub fn bench(args: &BenchTheoryArgs) -> Result<BenchReport> {
                 });
             }
         }
-        for rtol in RTOLS {
-            let (p, t) = timed(args.repeats, || Ok(model.approximate(&radii, rtol)?))?;
+        {
+            let (p, t) = timed(args.repeats, || Ok(model.approximate(&radii, APPROX_TOL)?))?;
             rows.push(BenchRow {
                 law: name.to_string(),
-                method: "approx".into(),
-                rtol,
+                method: "approx (Eq. 19)".into(),
+                rtol: APPROX_TOL,
                 max_rel_error: max_rel_error(&p, &reference.points),
                 num_eval: None,
                 time_per_solve_us: t * 1e6,
