@@ -459,7 +459,7 @@ fn run_mu_i(args: MuIArgs) -> Result<()> {
         report.phi0, report.c, report.phi_min
     );
     println!(
-        "method {} (rtol {}), variant {}; exit r = {:.4} cm, r2 = {:.4} cm",
+        "method {} (rtol {:e}), variant {}; exit r = {:.4} cm, r2 = {:.4} cm",
         report.method, report.rtol, report.variant, report.r_exit_cm, report.r2_cm
     );
     if let Some(s) = report.stats {
