@@ -10,6 +10,7 @@
 //!
 //! Units are CGS throughout (cm, g, s, dyn, dyn/cm^2); compressive stress is positive.
 
+pub mod analysis;
 pub mod cg;
 pub mod cli;
 pub mod fit;

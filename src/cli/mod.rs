@@ -6,10 +6,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod analyze;
 mod bench;
 mod bench_reader;
-mod inspect;
 mod bench_theory;
+mod inspect;
 mod scene_args;
 mod table2;
 mod theory;
@@ -25,16 +26,29 @@ at r1 + d_p/2, where the centres of the lowest grains sit.";
 
 /// hopper-fit: theory, fitting and DEM for the smooth-walled, radial-gravity wedge hopper.
 #[derive(Debug, Parser)]
-#[command(name = "hopper-fit", version, about, after_help = CONVENTIONS)]
+#[command(
+    name = "hopper-fit",
+    version,
+    about,
+    after_help = CONVENTIONS,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
+)]
 pub struct Cli {
-    /// The subcommand.
+    /// The subcommand; without one, `hopper-fit --dumps ...` analyses runs.
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+    /// The main command: `hopper-fit --dumps run/*.dump ...` (same as `hopper-fit analyze`).
+    #[command(flatten)]
+    pub analyze: analyze::AnalyzeArgs,
 }
 
 /// Subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Analyse runs: profiles, maps, fits of A, k and the mu-I rheology, theory against data.
+    #[command(after_help = CONVENTIONS)]
+    Analyze(analyze::AnalyzeArgs),
     /// Evaluate the Savage or the mu-I model for a scene.
     #[command(subcommand, after_help = CONVENTIONS)]
     Theory(theory::TheoryCommand),
@@ -52,10 +66,12 @@ pub enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Theory(c) => theory::run(c),
-        Command::Table2(a) => table2::run(a),
-        Command::Inspect(a) => inspect::run(a),
-        Command::Bench(c) => bench::run(c),
+        None => analyze::run(cli.analyze),
+        Some(Command::Analyze(a)) => analyze::run(a),
+        Some(Command::Theory(c)) => theory::run(c),
+        Some(Command::Table2(a)) => table2::run(a),
+        Some(Command::Inspect(a)) => inspect::run(a),
+        Some(Command::Bench(c)) => bench::run(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,407 @@
+//! The main job: from the dumps of one or many runs of one system to the continuum fields, the
+//! fitted constants (A, k, the mu-I rheology, mdot, the exit-stress fraction) with standard
+//! errors, and the comparison with both theories.
+//!
+//! Stages, each in its own module: [`discover`] (files to runs), [`run`] (windows and
+//! coarse-graining of one run), this file (averages over runs, fits, theory against data) and
+//! [`output`] (tables and JSON).
+
+pub mod discover;
+pub mod output;
+pub mod run;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+use crate::cg::{CgFields, DeriveOptions, Layout, RunAverage, ShearRate, average_runs};
+use crate::fit::{
+    CentralRegion, I_MIN, exit_stress_fraction, fit_linear_friction, fit_solid_fraction,
+    fit_stress_ratio, fit_velocity_constant,
+};
+use crate::scene::HopperScene;
+use crate::theory::mu_i::{MuIModel, OdeOptions};
+use crate::theory::rheology::{LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction};
+use crate::theory::savage::SavageModel;
+pub use discover::{RunFiles, discover};
+pub use run::{RunOptions, RunResult, analyse_run};
+
+/// Fitted constants and comparisons of one system, averaged over its runs. Field names of the
+/// JSON are the CLI's contract (`hopper-fit --dumps ... --json`).
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct Summary {
+    /// Scene name.
+    pub system: String,
+    /// Runs (seeds) averaged.
+    pub runs: usize,
+    /// Frames accumulated in the steady-flow windows, all runs.
+    pub frames_used: u64,
+    /// Frames accumulated in the static-bed windows, all runs.
+    pub static_frames_used: u64,
+    /// Steady window of each run [t_start, t_end] (s).
+    pub steady_window_s: Vec<[f64; 2]>,
+    /// A of v_r = -A/r (Eq. 4), cm^2/s, fitted to the run-averaged profile.
+    #[serde(rename = "A_fitted")]
+    pub a_fitted: Option<f64>,
+    /// Its standard error: spread of the per-run fits / sqrt(runs) with two or more runs, else
+    /// the fit's own.
+    #[serde(rename = "A_fitted_se")]
+    pub a_fitted_se: Option<f64>,
+    /// R^2 of the fit of Eq. 4.
+    #[serde(rename = "A_r_squared")]
+    pub a_r_squared: Option<f64>,
+    /// Level of the stress ratio k in the central region.
+    pub k_fitted: Option<f64>,
+    /// Its standard error.
+    pub k_se: Option<f64>,
+    /// Whether k is flat there (drift within 10 %).
+    pub k_flat: Option<bool>,
+    /// Savage's A (Eq. 8) with the fitted k, exit at r1 + d_p/2, free surface at r2 (cm^2/s).
+    #[serde(rename = "A_savage")]
+    pub a_savage: Option<f64>,
+    /// Mass flow rate (g/s): mean over runs.
+    pub mdot_g_per_s: Option<f64>,
+    /// Its standard error: spread over runs / sqrt(runs), or the batch-means error of one run.
+    pub mdot_se: Option<f64>,
+    /// sigma_rr at the exit over its maximum (Fig. 7).
+    pub exit_stress_fraction: Option<f64>,
+    /// Its standard error.
+    pub exit_stress_fraction_se: Option<f64>,
+    /// mu_s of mu = mu_s + a I (Eq. 26), points with I > 0.02.
+    pub mu_s: Option<f64>,
+    /// a of Eq. 26.
+    pub a: Option<f64>,
+    /// Standard errors of mu_s and a.
+    pub mu_s_se: Option<f64>,
+    /// Standard error of a.
+    pub a_se: Option<f64>,
+    /// phi0 of phi = phi0 - c I (Eq. 27).
+    pub phi0: Option<f64>,
+    /// c of Eq. 27.
+    pub c: Option<f64>,
+    /// Standard error of phi0.
+    pub phi0_se: Option<f64>,
+    /// Standard error of c.
+    pub c_se: Option<f64>,
+    /// Free-surface radius measured from the profile (cm): where phi falls to half its peak.
+    pub r2_measured_cm: Option<f64>,
+    /// Exit radius r1 (cm) of the scene.
+    pub r1_cm: f64,
+    /// Free-surface radius used by the theories (cm): measured when available, else the scene's.
+    pub r2_cm: f64,
+    /// RMS of (mu-I prediction - data) / max(data) for sigma_rr over the central region.
+    pub mu_i_sigma_rr_rms: Option<f64>,
+    /// The same for phi, relative to the mean phi.
+    pub mu_i_phi_rms: Option<f64>,
+    /// The same for the stress ratio, relative to the fitted k.
+    pub mu_i_k_rms: Option<f64>,
+    /// RMS of (Savage sigma_rr with fitted k - data) / max(data), central region.
+    pub savage_sigma_rr_rms: Option<f64>,
+    /// Where the contact stress came from.
+    pub stress_source: String,
+    /// Fits that could not be made, with the reason.
+    pub errors: Vec<String>,
+    /// Non-fatal problems.
+    pub warnings: Vec<String>,
+}
+
+/// The averaged fields with their theory predictions, for tables and figures.
+#[derive(Debug, Clone)]
+pub struct Analysis {
+    /// Constants and comparisons.
+    pub summary: Summary,
+    /// Radial profile during flow, mean and standard error over runs.
+    pub profile: Option<RunAverage>,
+    /// 2-D map during flow.
+    pub map: Option<RunAverage>,
+    /// Radial profile of the static bed.
+    pub static_profile: Option<RunAverage>,
+    /// Theory at the profile's radii: (r, mu-I sigma_rr, phi, k_d, Savage sigma_rr).
+    pub theory: Vec<[f64; 5]>,
+    /// The per-run results (count series and windows).
+    pub runs: Vec<RunResult>,
+}
+
+fn derive_all(fields: &mut [CgFields], layout: Layout, o: &DeriveOptions) {
+    for f in fields {
+        f.derive(layout, o);
+    }
+}
+
+fn mean_se(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let se = if x.len() > 1 {
+        (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+    } else {
+        f64::NAN
+    };
+    (m, se)
+}
+
+/// Radius where phi falls to half its peak, outermost crossing, linearly interpolated.
+fn free_surface(r: &[f64], phi: &[f64]) -> Option<f64> {
+    let peak = phi
+        .iter()
+        .copied()
+        .filter(|p| p.is_finite())
+        .fold(f64::NAN, f64::max);
+    if !(peak > 0.0) {
+        return None;
+    }
+    let half = 0.5 * peak;
+    (1..r.len()).rev().find_map(|i| {
+        let (p0, p1) = (phi[i - 1], phi[i]);
+        (p0.is_finite() && p0 >= half && (p1 < half || !p1.is_finite())).then(|| {
+            let p1 = if p1.is_finite() { p1 } else { 0.0 };
+            r[i - 1] + (r[i] - r[i - 1]) * (p0 - half) / (p0 - p1)
+        })
+    })
+}
+
+fn rms_rel(pred: &[f64], data: &[f64], scale: f64) -> Option<f64> {
+    let d: Vec<f64> = pred
+        .iter()
+        .zip(data)
+        .filter(|(p, d)| p.is_finite() && d.is_finite())
+        .map(|(p, d)| ((p - d) / scale).powi(2))
+        .collect();
+    (!d.is_empty() && scale > 0.0).then(|| (d.iter().sum::<f64>() / d.len() as f64).sqrt())
+}
+
+/// Analyses the runs of one system: averages, fits, theory.
+pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
+    let mut s = Summary {
+        system: scene.name.clone(),
+        runs: runs.len(),
+        r1_cm: scene.geometry.r1(),
+        r2_cm: scene.geometry.r2,
+        ..Default::default()
+    };
+    for r in &runs {
+        s.frames_used += r.frames_used.0;
+        s.static_frames_used += r.frames_used.1;
+        if let Some((w, _)) = &r.flow {
+            s.steady_window_s.push([w.t_start, w.t_end]);
+        }
+        s.warnings.extend(
+            r.warnings
+                .iter()
+                .map(|w| format!("{}: {w}", r.dir.display())),
+        );
+    }
+    s.stress_source = runs
+        .first()
+        .map(|r| format!("{:?}", r.stress_source))
+        .unwrap_or_default();
+    let rates: Vec<f64> = runs
+        .iter()
+        .filter_map(|r| r.flow.as_ref().map(|f| f.1.mdot))
+        .collect();
+    if !rates.is_empty() {
+        let (m, se) = mean_se(&rates);
+        s.mdot_g_per_s = Some(m);
+        s.mdot_se = Some(if rates.len() > 1 {
+            se
+        } else {
+            runs.iter()
+                .find_map(|r| r.flow.as_ref().map(|f| f.1.se))
+                .unwrap_or(f64::NAN)
+        });
+    }
+    let d_p = scene.particles.d_p;
+    let rho_p = scene.particles.rho_p;
+    let r1 = scene.geometry.r1();
+
+    // Flow profiles: fit A per run and on the average, then derive I with gamma_dot = 2A/r^2.
+    let mut flow: Vec<CgFields> = runs.iter().filter_map(|r| r.flow_profile.clone()).collect();
+    let mut maps: Vec<CgFields> = runs.iter().filter_map(|r| r.flow_map.clone()).collect();
+    let mut profile = None;
+    let mut map = None;
+    let mut theory = Vec::new();
+    if !flow.is_empty() {
+        let raw = average_runs(&flow)?;
+        let r2 = free_surface(&raw.mean.r, &raw.mean.phi).unwrap_or(scene.geometry.r2);
+        s.r2_measured_cm = free_surface(&raw.mean.r, &raw.mean.phi);
+        s.r2_cm = r2;
+        let region = CentralRegion::between_boundary_layers(r1, r2, d_p);
+        let shear = match fit_velocity_constant(&raw.mean.r, &raw.mean.v_r, region) {
+            Ok(fit) => {
+                let per_run: Vec<f64> = flow
+                    .iter()
+                    .filter_map(|f| fit_velocity_constant(&f.r, &f.v_r, region).ok())
+                    .map(|f| f.a)
+                    .collect();
+                s.a_fitted = Some(fit.a);
+                s.a_fitted_se = Some(if per_run.len() > 1 {
+                    mean_se(&per_run).1
+                } else {
+                    fit.a_se
+                });
+                s.a_r_squared = Some(fit.r_squared);
+                ShearRate::FromA(fit.a)
+            }
+            Err(e) => {
+                s.errors.push(e.to_string());
+                ShearRate::Measured
+            }
+        };
+        let derive = DeriveOptions {
+            d_p,
+            rho_p,
+            shear_rate: shear,
+        };
+        derive_all(&mut flow, Layout::Radial, &derive);
+        let avg = average_runs(&flow)?;
+        let m = &avg.mean;
+        match fit_stress_ratio(&m.r, &m.stress_ratio, region) {
+            Ok(k) => {
+                s.k_fitted = Some(k.k);
+                s.k_se = Some(k.k_se);
+                s.k_flat = Some(k.flat);
+            }
+            Err(e) => s.errors.push(e.to_string()),
+        }
+        match exit_stress_fraction(&m.r, &m.sigma_rr, Some(&avg.se.sigma_rr), r1) {
+            Ok(x) => {
+                s.exit_stress_fraction = Some(x.fraction);
+                s.exit_stress_fraction_se = Some(x.fraction_se);
+            }
+            Err(e) => s.errors.push(e.to_string()),
+        }
+        match fit_linear_friction(&m.inertial_number, &m.friction, I_MIN) {
+            Ok(f) => {
+                s.mu_s = Some(f.mu_s);
+                s.mu_s_se = Some(f.mu_s_se);
+                s.a = Some(f.a);
+                s.a_se = Some(f.a_se);
+            }
+            Err(e) => s.errors.push(e.to_string()),
+        }
+        match fit_solid_fraction(&m.inertial_number, &m.phi, I_MIN) {
+            Ok(f) => {
+                s.phi0 = Some(f.phi0);
+                s.phi0_se = Some(f.phi0_se);
+                s.c = Some(f.c);
+                s.c_se = Some(f.c_se);
+            }
+            Err(e) => s.errors.push(e.to_string()),
+        }
+        let central: Vec<usize> = (0..m.len()).filter(|&b| region.contains(m.r[b])).collect();
+        let rho_mean = {
+            let v: Vec<f64> = central
+                .iter()
+                .map(|&b| m.rho[b])
+                .filter(|x| x.is_finite())
+                .collect();
+            v.iter().sum::<f64>() / v.len().max(1) as f64
+        };
+        if let Some(k) = s.k_fitted {
+            match SavageModel::new(k, scene.savage_exit_radius(), r2, rho_mean, scene.g) {
+                Ok(sav) => s.a_savage = Some(sav.velocity_constant()),
+                Err(e) => s.errors.push(format!("Savage model: {e}")),
+            }
+        }
+        // Theory against data at the profile's radii inside [r1, r2].
+        let radii: Vec<f64> =
+            m.r.iter()
+                .copied()
+                .filter(|&r| r >= r1 && r <= r2)
+                .collect();
+        if let (Some(a_fit), Some(mu_s), Some(a), Some(phi0), Some(c)) =
+            (s.a_fitted, s.mu_s, s.a, s.phi0, s.c)
+        {
+            let model = LinearFriction::new(mu_s, a)
+                .and_then(|law| {
+                    let sf = SolidFraction::new(phi0, c.max(0.0), PHI_MIN_DEFAULT.min(phi0))?;
+                    MuIModel::new(MuILaw::Linear(law), sf, rho_p, d_p, scene.g, a_fit, r1, r2)
+                })
+                .and_then(|model| model.solve(&radii, &OdeOptions::default()));
+            match model {
+                Ok(sol) => {
+                    let savage = s.k_fitted.and_then(|k| {
+                        SavageModel::new(k, scene.savage_exit_radius(), r2, rho_mean, scene.g).ok()
+                    });
+                    for p in &sol.points {
+                        let sav = savage
+                            .and_then(|m| m.sigma_rr(p.r.max(m.r1)).ok())
+                            .unwrap_or(f64::NAN);
+                        theory.push([p.r, p.sigma_rr, p.phi, p.k_d, sav]);
+                    }
+                }
+                Err(e) => s.errors.push(format!("mu-I model (Eq. 18): {e}")),
+            }
+        }
+        if !theory.is_empty() {
+            let data_at = |col: &Vec<f64>| -> Vec<f64> {
+                theory
+                    .iter()
+                    .map(|t| {
+                        m.r.iter()
+                            .position(|&r| r == t[0])
+                            .map_or(f64::NAN, |b| col[b])
+                    })
+                    .collect()
+            };
+            let in_region: Vec<bool> = theory.iter().map(|t| region.contains(t[0])).collect();
+            let pick = |v: Vec<f64>| -> Vec<f64> {
+                v.into_iter()
+                    .zip(&in_region)
+                    .map(|(x, ok)| if *ok { x } else { f64::NAN })
+                    .collect()
+            };
+            let sig = pick(data_at(&m.sigma_rr));
+            let phi = pick(data_at(&m.phi));
+            let kk = pick(data_at(&m.stress_ratio));
+            let smax = sig
+                .iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .fold(0.0, f64::max);
+            let col = |j: usize| theory.iter().map(|t| t[j]).collect::<Vec<f64>>();
+            s.mu_i_sigma_rr_rms = rms_rel(&col(1), &sig, smax);
+            s.mu_i_phi_rms = rms_rel(&col(2), &phi, s.phi0.unwrap_or(f64::NAN));
+            s.mu_i_k_rms = rms_rel(&col(3), &kk, s.k_fitted.unwrap_or(f64::NAN));
+            s.savage_sigma_rr_rms = rms_rel(&col(4), &sig, smax);
+        }
+        profile = Some(avg);
+        if !maps.is_empty() {
+            if let Some(nx) = runs.iter().find_map(|r| r.flow_map.as_ref()).map(grid_nx) {
+                let layout = Layout::Grid { nx, h: d_p };
+                derive_all(&mut maps, layout, &derive);
+            }
+            map = Some(average_runs(&maps).context("averaging 2-D maps")?);
+        }
+    }
+    let mut statics: Vec<CgFields> = runs
+        .iter()
+        .filter_map(|r| r.static_bed.as_ref().map(|(_, f)| f.clone()))
+        .collect();
+    let static_profile = if statics.is_empty() {
+        None
+    } else {
+        derive_all(
+            &mut statics,
+            Layout::Radial,
+            &DeriveOptions {
+                d_p,
+                rho_p,
+                shear_rate: ShearRate::Measured,
+            },
+        );
+        Some(average_runs(&statics)?)
+    };
+    Ok(Analysis {
+        summary: s,
+        profile,
+        map,
+        static_profile,
+        theory,
+        runs,
+    })
+}
+
+/// Bins along x of a square-bin map: the number of bins before centre_b (z) first changes.
+fn grid_nx(f: &CgFields) -> usize {
+    let z0 = f.centre_b.first().copied().unwrap_or(0.0);
+    f.centre_b.iter().take_while(|&&z| z == z0).count().max(1)
+}

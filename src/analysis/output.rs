@@ -1,0 +1,119 @@
+//! Writes an [`Analysis`] to a folder: profiles and maps as CSV and Parquet (mean and standard
+//! error per column), the count series, the theory curves, and `fits.json`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use polars::prelude::{Column, DataFrame};
+
+use super::Analysis;
+use crate::cg::RunAverage;
+use crate::cg::flow::count_rate;
+use crate::report::table::write_table;
+
+/// The files [`write`] creates in the output folder.
+pub const OUTPUT_FILES: [&str; 11] = [
+    "fits.json",
+    "profile.csv",
+    "profile.parquet",
+    "map.csv",
+    "map.parquet",
+    "static_profile.csv",
+    "static_profile.parquet",
+    "count.csv",
+    "count.parquet",
+    "theory.csv",
+    "theory.parquet",
+];
+
+fn averaged(avg: &RunAverage) -> Result<DataFrame> {
+    let mut cols = Vec::new();
+    for ((name, mean), (_, se)) in avg.mean.columns().into_iter().zip(avg.se.columns()) {
+        cols.push(Column::new(name.into(), mean.clone()));
+        if !matches!(name, "centre_a" | "centre_b" | "r" | "theta" | "volume") {
+            cols.push(Column::new(format!("{name}_se").into(), se.clone()));
+        }
+    }
+    let h = avg.mean.len();
+    Ok(DataFrame::new(h, cols)?)
+}
+
+fn both(df: &mut DataFrame, dir: &Path, stem: &str) -> Result<()> {
+    write_table(df, &dir.join(format!("{stem}.csv")))?;
+    write_table(df, &dir.join(format!("{stem}.parquet")))
+}
+
+/// Refuses to overwrite earlier results unless `force`: any of [`OUTPUT_FILES`] already in
+/// `dir` is an error naming it.
+pub fn check_writable(dir: &Path, force: bool) -> Result<()> {
+    if force {
+        return Ok(());
+    }
+    let existing: Vec<PathBuf> = OUTPUT_FILES
+        .iter()
+        .map(|f| dir.join(f))
+        .filter(|p| p.exists())
+        .collect();
+    if let Some(p) = existing.first() {
+        bail!(
+            "{} exists (results of an earlier analysis?): choose another --out or pass --force",
+            p.display()
+        );
+    }
+    Ok(())
+}
+
+/// Writes every table and `fits.json` into `dir` (created if needed).
+pub fn write(analysis: &Analysis, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    for (avg, stem) in [
+        (&analysis.profile, "profile"),
+        (&analysis.map, "map"),
+        (&analysis.static_profile, "static_profile"),
+    ] {
+        if let Some(avg) = avg {
+            both(&mut averaged(avg)?, dir, stem)?;
+        }
+    }
+    let (mut run, mut t, mut n, mut m, mut rate) = (vec![], vec![], vec![], vec![], vec![]);
+    for r in &analysis.runs {
+        let dndt = count_rate(&r.count, 0.01);
+        for i in 0..r.count.len() {
+            run.push(r.dir.display().to_string());
+            t.push(r.count.t[i]);
+            n.push(r.count.n[i]);
+            m.push(r.count.mass[i]);
+            rate.push(dndt[i]);
+        }
+    }
+    let h = t.len();
+    let mut count = DataFrame::new(
+        h,
+        vec![
+            Column::new("run".into(), run),
+            Column::new("t_s".into(), t),
+            Column::new("n_particles".into(), n),
+            Column::new("mass_g".into(), m),
+            Column::new("dn_dt_per_s".into(), rate),
+        ],
+    )?;
+    both(&mut count, dir, "count")?;
+    if !analysis.theory.is_empty() {
+        let col = |j: usize| analysis.theory.iter().map(|t| t[j]).collect::<Vec<f64>>();
+        let mut th = DataFrame::new(
+            analysis.theory.len(),
+            vec![
+                Column::new("r_cm".into(), col(0)),
+                Column::new("mu_i_sigma_rr".into(), col(1)),
+                Column::new("mu_i_phi".into(), col(2)),
+                Column::new("mu_i_k_d".into(), col(3)),
+                Column::new("savage_sigma_rr".into(), col(4)),
+            ],
+        )?;
+        both(&mut th, dir, "theory")?;
+    }
+    let json = serde_json::to_string_pretty(&analysis.summary)?;
+    std::fs::write(dir.join("fits.json"), json)
+        .with_context(|| format!("writing {}", dir.join("fits.json").display()))?;
+    Ok(())
+}

@@ -1,0 +1,169 @@
+//! `hopper-fit --dumps run/*.dump` (also `hopper-fit analyze`): from dumps to profiles, fits
+//! and the comparison with theory.
+
+use std::path::PathBuf;
+
+use anyhow::{Result, bail};
+use clap::Args;
+
+use super::SceneArgs;
+use super::scene_args::load_scene;
+use crate::analysis::{RunOptions, analyse, analyse_run, discover, output};
+use crate::cg::Apex;
+
+/// Arguments of the analysis.
+#[derive(Debug, Clone, Args, Default)]
+pub struct AnalyzeArgs {
+    /// Per-atom `dump custom` files (plain or .gz, any column order), with the runs' `dump
+    /// local` contact files and `count.txt` if there are any; folders and glob patterns are
+    /// expanded. Files are grouped into runs (seeds) by folder; runs are averaged.
+    #[arg(long, num_args = 1.., value_name = "FILE")]
+    pub dumps: Vec<String>,
+    /// The scene of the runs. Default: the `scene.toml` next to the dumps.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Apex of the wedge in the dumps' coordinates, X Z (cm). Default: the origin.
+    #[arg(long, num_args = 2, value_names = ["X", "Z"], allow_negative_numbers = true)]
+    pub apex: Option<Vec<f64>>,
+    /// Output folder for profiles, maps (CSV and Parquet) and fits.json.
+    #[arg(long, default_value = "hopper-fit-out")]
+    pub out: PathBuf,
+    /// Overwrite earlier results in --out.
+    #[arg(long)]
+    pub force: bool,
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Parsing threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// No progress bars.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+fn pm(v: Option<f64>, se: Option<f64>) -> String {
+    match (v, se) {
+        (Some(v), Some(se)) if se.is_finite() => format!("{v:.4} +- {se:.4}"),
+        (Some(v), _) => format!("{v:.4}"),
+        _ => "-".to_string(),
+    }
+}
+
+/// Runs the analysis.
+pub fn run(a: AnalyzeArgs) -> Result<()> {
+    if a.dumps.is_empty() {
+        bail!("no input: give --dumps FILE... (see --help)");
+    }
+    let runs = discover(&a.dumps)?;
+    let scene = if !a.scene.is_unset() {
+        a.scene.resolve(None)?
+    } else if let Some(p) = runs.iter().find_map(|r| r.scene.clone()) {
+        load_scene(&p)?
+    } else {
+        bail!(
+            "no scene: the dumps' folders have no scene.toml; give --system S1..S31 (with overrides) or --scene FILE"
+        );
+    };
+    output::check_writable(&a.out, a.force)?;
+    let apex = match a.apex.as_deref() {
+        Some([x, z]) => Apex { x: *x, z: *z },
+        _ => Apex::default(),
+    };
+    let opts = RunOptions {
+        apex,
+        threads: a.threads,
+        progress: !a.quiet && !a.json,
+    };
+    let mut results = Vec::new();
+    for files in &runs {
+        if opts.progress {
+            eprintln!(
+                "run {}: {} particle dumps, {} contact dumps",
+                files.dir.display(),
+                files.particles.len(),
+                files.contacts.len()
+            );
+        }
+        results.push(analyse_run(files, &scene, &opts)?);
+    }
+    let analysis = analyse(results, &scene)?;
+    output::write(&analysis, &a.out)?;
+    let s = &analysis.summary;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(s)?);
+    } else {
+        println!(
+            "## {} ({} run(s), {} flowing + {} static frames; stress from {})",
+            s.system, s.runs, s.frames_used, s.static_frames_used, s.stress_source
+        );
+        println!();
+        println!("| quantity | value |");
+        println!("|---|---|");
+        println!(
+            "| A fitted (cm^2/s), Eq. 4 | {} (R^2 {}) |",
+            pm(s.a_fitted, s.a_fitted_se),
+            pm(s.a_r_squared, None)
+        );
+        println!(
+            "| k fitted (central region) | {} (flat: {}) |",
+            pm(s.k_fitted, s.k_se),
+            s.k_flat.map_or("-".into(), |f| f.to_string())
+        );
+        println!("| A Savage (cm^2/s), Eq. 8 | {} |", pm(s.a_savage, None));
+        println!("| mdot (g/s) | {} |", pm(s.mdot_g_per_s, s.mdot_se));
+        println!(
+            "| exit stress / max (Fig. 7) | {} |",
+            pm(s.exit_stress_fraction, s.exit_stress_fraction_se)
+        );
+        println!(
+            "| mu = mu_s + a I | mu_s {}, a {} |",
+            pm(s.mu_s, s.mu_s_se),
+            pm(s.a, s.a_se)
+        );
+        println!(
+            "| phi = phi0 - c I | phi0 {}, c {} |",
+            pm(s.phi0, s.phi0_se),
+            pm(s.c, s.c_se)
+        );
+        println!("| r1, r2 used (cm) | {:.3}, {:.3} |", s.r1_cm, s.r2_cm);
+        println!(
+            "| mu-I vs data, RMS rel. (sigma_rr, phi, k) | {}, {}, {} |",
+            pm(s.mu_i_sigma_rr_rms, None),
+            pm(s.mu_i_phi_rms, None),
+            pm(s.mu_i_k_rms, None)
+        );
+        println!(
+            "| Savage vs data, RMS rel. sigma_rr | {} |",
+            pm(s.savage_sigma_rr_rms, None)
+        );
+        for w in &s.steady_window_s {
+            println!("| steady window (s) | {:.4} .. {:.4} |", w[0], w[1]);
+        }
+        if let Some(p) = &analysis.profile {
+            println!();
+            println!("Radial profile during flow (every 4th bin):");
+            println!();
+            println!("| r (cm) | v_r (cm/s) | phi | sigma_rr (dyn/cm^2) | k |");
+            println!("|---|---|---|---|---|");
+            let m = &p.mean;
+            for b in (0..m.len()).step_by(4) {
+                if m.phi[b].is_finite() && m.phi[b] > 0.0 {
+                    println!(
+                        "| {:.2} | {:.2} | {:.3} | {:.1} | {:.3} |",
+                        m.r[b], m.v_r[b], m.phi[b], m.sigma_rr[b], m.stress_ratio[b]
+                    );
+                }
+            }
+        }
+        println!();
+        println!("Tables and fits.json written to {}", a.out.display());
+    }
+    for e in &s.errors {
+        eprintln!("note: {e}");
+    }
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(())
+}
