@@ -145,7 +145,7 @@ fn free_surface(r: &[f64], phi: &[f64]) -> Option<f64> {
         .copied()
         .filter(|p| p.is_finite())
         .fold(f64::NAN, f64::max);
-    if !(peak > 0.0) {
+    if peak.is_nan() || peak <= 0.0 {
         return None;
     }
     let half = 0.5 * peak;

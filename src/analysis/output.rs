@@ -78,13 +78,11 @@ pub fn write(analysis: &Analysis, dir: &Path) -> Result<()> {
     let (mut run, mut t, mut n, mut m, mut rate) = (vec![], vec![], vec![], vec![], vec![]);
     for r in &analysis.runs {
         let dndt = count_rate(&r.count, 0.01);
-        for i in 0..r.count.len() {
-            run.push(r.dir.display().to_string());
-            t.push(r.count.t[i]);
-            n.push(r.count.n[i]);
-            m.push(r.count.mass[i]);
-            rate.push(dndt[i]);
-        }
+        run.extend(std::iter::repeat_n(r.dir.display().to_string(), r.count.len()));
+        t.extend_from_slice(&r.count.t);
+        n.extend_from_slice(&r.count.n);
+        m.extend_from_slice(&r.count.mass);
+        rate.extend(dndt);
     }
     let h = t.len();
     let mut count = DataFrame::new(
