@@ -7,10 +7,11 @@ use std::f64::consts::PI;
 
 use hopper_fit::cg::flow::{CountSeries, SteadyWindow, mass_flow_rate};
 use hopper_fit::fit::{
-    CentralRegion, CorrelationPoint, JopLaw, fit_correlation, fit_jop, fit_linear_friction,
+    CentralRegion, CorrelationPoint, fit_correlation, fit_jop, fit_linear_friction,
     fit_solid_fraction, fit_velocity_constant,
 };
 use hopper_fit::theory::correlation::VelocityCorrelation;
+use hopper_fit::theory::rheology::{FrictionLaw, JopFriction};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -75,7 +76,7 @@ fn linear_rheology_laws() {
 #[test]
 fn jop_law_with_argmin() {
     // A law with I0 inside the sampled range so all three parameters are identifiable.
-    let truth = JopLaw {
+    let truth = JopFriction {
         mu_s: 0.38,
         mu_m: 0.64,
         i0: 0.28,
@@ -86,13 +87,13 @@ fn jop_law_with_argmin() {
         let i: Vec<f64> = (0..40).map(|k| 0.01 + 0.02 * k as f64).collect();
         let mu: Vec<f64> = i
             .iter()
-            .map(|&i| truth.mu(i) + 0.005 * gauss(&mut rng))
+            .map(|&i| truth.friction(i) + 0.005 * gauss(&mut rng))
             .collect();
         let f = fit_jop(
             &i,
             &mu,
             0.0,
-            Some(JopLaw {
+            Some(JopFriction {
                 mu_s: 0.3,
                 mu_m: 0.9,
                 i0: 1.0,

@@ -78,7 +78,10 @@ pub fn write(analysis: &Analysis, dir: &Path) -> Result<()> {
     let (mut run, mut t, mut n, mut m, mut rate) = (vec![], vec![], vec![], vec![], vec![]);
     for r in &analysis.runs {
         let dndt = count_rate(&r.count, 0.01);
-        run.extend(std::iter::repeat_n(r.dir.display().to_string(), r.count.len()));
+        run.extend(std::iter::repeat_n(
+            r.dir.display().to_string(),
+            r.count.len(),
+        ));
         t.extend_from_slice(&r.count.t);
         n.extend_from_slice(&r.count.n);
         m.extend_from_slice(&r.count.mass);

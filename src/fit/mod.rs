@@ -23,7 +23,7 @@ pub use exit::{ExitDensityFit, ExitStress, FlowPoint, exit_stress_fraction, fit_
 pub use linear::LinearFit;
 pub use region::CentralRegion;
 pub use rheology::{
-    I_MIN, JopFit, JopLaw, LinearFrictionFit, SolidFractionFit, fit_jop, fit_linear_friction,
+    I_MIN, JopFit, LinearFrictionFit, SolidFractionFit, fit_jop, fit_linear_friction,
     fit_solid_fraction,
 };
 pub use stress_ratio::{FLATNESS_TOLERANCE, StressRatioFit, fit_stress_ratio};

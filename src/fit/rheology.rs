@@ -6,6 +6,7 @@ use serde::Serialize;
 use super::FitError;
 use super::linear::fit_line;
 use super::nonlinear::{Bound, NlsModel, fit};
+use crate::theory::rheology::JopFriction;
 
 /// The paper's lower cut-off of the inertial number for Eqs. 26-27: below it the short flow
 /// time leaves the bed unequilibrated (Sec. IV C).
@@ -45,38 +46,11 @@ pub struct SolidFractionFit {
     pub n: usize,
 }
 
-/// The Jop et al. law mu = mu_s + (mu_m - mu_s) / (1 + I0 / I) (Eq. 28).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct JopLaw {
-    /// Static friction mu_s.
-    pub mu_s: f64,
-    /// Limiting friction mu_m (> mu_s).
-    pub mu_m: f64,
-    /// I0 (> 0).
-    pub i0: f64,
-}
-
-impl JopLaw {
-    /// The paper's inclined-plane values: mu_s = 0.364, mu_m = 0.968, I0 = 0.875.
-    pub fn paper() -> Self {
-        Self {
-            mu_s: 0.364,
-            mu_m: 0.968,
-            i0: 0.875,
-        }
-    }
-
-    /// mu(I).
-    pub fn mu(&self, i: f64) -> f64 {
-        self.mu_s + (self.mu_m - self.mu_s) * i / (i + self.i0)
-    }
-}
-
 /// A fitted Jop law with standard errors.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct JopFit {
     /// Parameters.
-    pub law: JopLaw,
+    pub law: JopFriction,
     /// Standard error of mu_s.
     pub mu_s_se: f64,
     /// Standard error of mu_m (from the covariance of mu_s and mu_m - mu_s).
@@ -192,11 +166,11 @@ pub fn fit_jop(
     i: &[f64],
     mu: &[f64],
     i_min: f64,
-    start: Option<JopLaw>,
+    start: Option<JopFriction>,
 ) -> Result<JopFit, FitError> {
     const WHAT: &str = "fit of the Jop law (Eq. 28)";
     let (x, y) = select(WHAT, i, mu, i_min)?;
-    let s = start.unwrap_or_else(JopLaw::paper);
+    let s = start.unwrap_or_else(JopFriction::paper);
     let model = JopModel { i: x, mu: y };
     let f = fit(
         WHAT,
@@ -207,7 +181,7 @@ pub fn fit_jop(
     let c = &f.covariance;
     let var_mu_m = c[0] + c[4] + 2.0 * c[1];
     Ok(JopFit {
-        law: JopLaw {
+        law: JopFriction {
             mu_s: f.theta[0],
             mu_m: f.theta[0] + f.theta[1],
             i0: f.theta[2],
@@ -224,6 +198,7 @@ pub fn fit_jop(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::theory::rheology::FrictionLaw;
 
     #[test]
     fn linear_laws_ignore_points_below_the_cutoff() {
@@ -241,10 +216,10 @@ mod tests {
 
     #[test]
     fn jop_exact_data_from_poor_start() {
-        let law = JopLaw::paper();
+        let law = JopFriction::paper();
         let i: Vec<f64> = (1..=20).map(|k| 0.0065 * k as f64).collect();
-        let mu: Vec<f64> = i.iter().map(|&i| law.mu(i)).collect();
-        let start = JopLaw {
+        let mu: Vec<f64> = i.iter().map(|&i| law.friction(i)).collect();
+        let start = JopFriction {
             mu_s: 0.2,
             mu_m: 0.5,
             i0: 0.1,

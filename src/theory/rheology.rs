@@ -110,7 +110,7 @@ impl FrictionLaw for LinearFriction {
 }
 
 /// Eq. 28 (Jop et al.): mu = mu_s + (mu_m - mu_s) / (1 + I0 / I).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct JopFriction {
     /// Static friction mu_s.
     pub mu_s: f64,
