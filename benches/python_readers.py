@@ -66,6 +66,7 @@ def version(name):
 
 def run(name, path, label):
     size = os.path.getsize(path)
+    c0 = time.process_time()
     t0 = time.perf_counter()
     try:
         frames, atoms = READERS[name](path)
@@ -73,6 +74,7 @@ def run(name, path, label):
     except Exception as e:  # noqa: BLE001 - the failure is the result
         frames, atoms, err = None, None, f"{type(e).__name__}: {e}"
     dt = time.perf_counter() - t0
+    cpu = time.process_time() - c0
     out = {
         "reader": name,
         "version": version(name),
@@ -80,6 +82,7 @@ def run(name, path, label):
         "path": path,
         "bytes": size,
         "seconds": dt,
+        "cpu_seconds": cpu,
         "frames": frames,
         "atoms": atoms,
         "error": err,

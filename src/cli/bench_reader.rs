@@ -66,6 +66,10 @@ pub struct ReaderResult {
     pub frames_per_s: Option<f64>,
     /// Frames read.
     pub frames: Option<u64>,
+    /// CPU time of the read, all threads (s; Rust readers only, smallest of the repetitions).
+    pub cpu_seconds: Option<f64>,
+    /// Throughput per CPU-second (MB/s per core busy): bytes over CPU time.
+    pub mb_per_cpu_s: Option<f64>,
     /// Why the reader failed, if it did.
     pub error: Option<String>,
 }
@@ -159,9 +163,29 @@ fn generate(path: &Path, bytes: u64, counts: impl Fn(usize) -> usize) -> Result<
     Ok((frames, atoms))
 }
 
-fn time_rust(path: &Path, threads: usize, repeat: usize, expect: (u64, u64)) -> Result<Vec<f64>> {
+/// CPU time of this process, user + system, all threads (s), from `/proc/self/stat` (in
+/// USER_HZ = 100 ticks on Linux). On a shared machine wall time counts other processes' use of
+/// the cores; CPU time gives the reader's own cost, hence its throughput per core.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// Wall times (sorted) and the CPU time of the fastest-CPU repetition.
+fn time_rust(
+    path: &Path,
+    threads: usize,
+    repeat: usize,
+    expect: (u64, u64),
+) -> Result<(Vec<f64>, Option<f64>)> {
     let mut times = Vec::new();
+    let mut cpu_best: Option<f64> = None;
     for _ in 0..repeat.max(1) {
+        let c0 = cpu_seconds();
         let t0 = Instant::now();
         let (mut frames, mut atoms) = (0u64, 0u64);
         for f in DumpCustomReader::open(path)?.threads(threads) {
@@ -170,6 +194,9 @@ fn time_rust(path: &Path, threads: usize, repeat: usize, expect: (u64, u64)) -> 
             atoms += f.len() as u64;
         }
         times.push(t0.elapsed().as_secs_f64());
+        if let (Some(a), Some(b)) = (c0, cpu_seconds()) {
+            cpu_best = Some(cpu_best.map_or(b - a, |c: f64| c.min(b - a)));
+        }
         if (frames, atoms) != expect {
             bail!(
                 "read {frames} frames / {atoms} atoms from {}, wrote {} / {}",
@@ -180,12 +207,20 @@ fn time_rust(path: &Path, threads: usize, repeat: usize, expect: (u64, u64)) -> 
         }
     }
     times.sort_by(f64::total_cmp);
-    Ok(times)
+    Ok((times, cpu_best))
 }
 
-fn rust_result(name: String, file: &str, bytes: u64, frames: u64, times: &[f64]) -> ReaderResult {
+fn rust_result(
+    name: String,
+    file: &str,
+    bytes: u64,
+    frames: u64,
+    (times, cpu): &(Vec<f64>, Option<f64>),
+) -> ReaderResult {
     let best = times[0];
     ReaderResult {
+        cpu_seconds: *cpu,
+        mb_per_cpu_s: cpu.filter(|&c| c > 0.0).map(|c| bytes as f64 / 1e6 / c),
         reader: name,
         file: file.into(),
         bytes,
@@ -206,6 +241,7 @@ struct PyRow {
     bytes: u64,
     seconds: f64,
     frames: Option<u64>,
+    cpu_seconds: Option<f64>,
     error: Option<String>,
 }
 
@@ -247,6 +283,11 @@ fn run_python(a: &BenchReaderArgs, changing: &Path, constant: &Path) -> Result<V
             mb_per_s: ok.then(|| r.bytes as f64 / 1e6 / r.seconds),
             frames_per_s: r.frames.filter(|_| ok).map(|f| f as f64 / r.seconds),
             frames: r.frames,
+            cpu_seconds: r.cpu_seconds,
+            mb_per_cpu_s: r
+                .cpu_seconds
+                .filter(|&c| c > 0.0 && ok)
+                .map(|c| r.bytes as f64 / 1e6 / c),
             error: r.error,
         });
     }
@@ -268,7 +309,10 @@ struct Ratio {
     rust: String,
     other: String,
     file: String,
+    /// Ratio of wall-clock throughputs.
     speedup: f64,
+    /// Ratio of throughputs per CPU-second.
+    speedup_cpu: Option<f64>,
 }
 
 /// A scratch directory removed when dropped (also when the benchmark fails part way).
@@ -356,6 +400,7 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
                     other: o.reader.clone(),
                     file: r.file.clone(),
                     speedup: x / y,
+                    speedup_cpu: r.mb_per_cpu_s.zip(o.mb_per_cpu_s).map(|(a, b)| a / b),
                 });
             }
         }
@@ -383,30 +428,35 @@ fn print_table(r: &Report) {
         r.cores
     );
     println!(
-        "{:<28} {:<9} {:>8} {:>9} {:>9} {:>10} {:>9}",
-        "reader", "file", "MB", "s", "s median", "MB/s", "frames/s"
+        "{:<28} {:<9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>9}",
+        "reader", "file", "MB", "s", "s median", "MB/s", "frames/s", "MB/cpu-s"
     );
     for x in &r.results {
         println!(
-            "{:<28} {:<9} {:>8.1} {:>9} {:>9} {:>10} {:>9}",
+            "{:<28} {:<9} {:>7.1} {:>8} {:>8} {:>8} {:>9} {:>9}",
             x.reader,
             x.file,
             x.bytes as f64 / 1e6,
             f(x.seconds, 3),
             f(x.seconds_median, 3),
             f(x.mb_per_s, 1),
-            f(x.frames_per_s, 1)
+            f(x.frames_per_s, 1),
+            f(x.mb_per_cpu_s, 1)
         );
         if let Some(e) = &x.error {
             println!("    failed: {e}");
         }
     }
     if !r.ratios.is_empty() {
-        println!("speed-ups (same file, MB/s ratio):");
+        println!("speed-ups (same file; wall-clock MB/s ratio, and per CPU-second):");
         for q in &r.ratios {
             println!(
-                "  {:<28} / {:<24} ({:<8}) = {:>6.1}x",
-                q.rust, q.other, q.file, q.speedup
+                "  {:<28} / {:<24} ({:<8}) = {:>6.1}x wall, {}x cpu",
+                q.rust,
+                q.other,
+                q.file,
+                q.speedup,
+                f(q.speedup_cpu, 1)
             );
         }
     }

@@ -11,6 +11,97 @@ use std::path::Path;
 use super::error::{ReadError, excerpt};
 use super::input::Block;
 
+/// Exact powers of ten up to 1e22, the largest exactly representable in an f64.
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// Clinger's fast path for the plain decimals LAMMPS prints (`-1.23456e-05`, `0.5`, `42`):
+/// with at most 19 digits, a mantissa below 2^53 and a decimal exponent within +-22, the value
+/// is one correctly rounded multiplication or division of two exact f64s, hence exact to the
+/// last bit. Anything else (more digits, larger exponents, nan, inf) returns `None` and goes to
+/// `fast-float2`. The fast path skips that crate's generic set-up, which dominates for the
+/// short numbers of a dump.
+#[inline]
+fn parse_plain(b: &[u8]) -> Option<(f64, usize)> {
+    let len = b.len();
+    let mut i = 0;
+    let neg = match b.first() {
+        Some(b'-') => {
+            i = 1;
+            true
+        }
+        Some(b'+') => {
+            i = 1;
+            false
+        }
+        _ => false,
+    };
+    let mut m: u64 = 0;
+    let mut digits = 0u32;
+    while i < len && b[i].is_ascii_digit() {
+        m = m.wrapping_mul(10).wrapping_add(u64::from(b[i] - b'0'));
+        digits += 1;
+        i += 1;
+    }
+    let mut e: i32 = 0;
+    if i < len && b[i] == b'.' {
+        i += 1;
+        let frac = i;
+        while i < len && b[i].is_ascii_digit() {
+            m = m.wrapping_mul(10).wrapping_add(u64::from(b[i] - b'0'));
+            i += 1;
+        }
+        digits += (i - frac) as u32;
+        e = -((i - frac) as i32);
+    }
+    if digits == 0 || digits > 19 {
+        return None;
+    }
+    if i < len && (b[i] | 0x20) == b'e' {
+        i += 1;
+        let eneg = match b.get(i) {
+            Some(b'-') => {
+                i += 1;
+                true
+            }
+            Some(b'+') => {
+                i += 1;
+                false
+            }
+            _ => false,
+        };
+        let start = i;
+        let mut x: i32 = 0;
+        while i < len && b[i].is_ascii_digit() && i - start < 4 {
+            x = x * 10 + i32::from(b[i] - b'0');
+            i += 1;
+        }
+        if i == start || (i < len && b[i].is_ascii_digit()) {
+            return None;
+        }
+        e += if eneg { -x } else { x };
+    }
+    if m > 1 << 53 {
+        return None;
+    }
+    let v = m as f64;
+    let v = match e {
+        0 => v,
+        1..=22 => v * POW10[e as usize],
+        -22..=-1 => v / POW10[(-e) as usize],
+        _ => return None,
+    };
+    Some((if neg { -v } else { v }, i))
+}
+
+/// Parses the float at the start of `b`: the fast path, else `fast-float2`.
+#[inline]
+fn parse_float(b: &[u8]) -> Option<(f64, usize)> {
+    parse_plain(b).or_else(|| fast_float2::parse_partial::<f64, _>(b).ok())
+}
+
 /// How a column is parsed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Kind {
@@ -78,8 +169,8 @@ pub(crate) fn parse_rows(
                 ));
             }
             let ok = match *kind {
-                Kind::Float(i) => match fast_float2::parse_partial::<f64, _>(&b[p..]) {
-                    Ok((v, k)) if p + k == len || is_end(b[p + k]) => {
+                Kind::Float(i) => match parse_float(&b[p..]) {
+                    Some((v, k)) if p + k == len || is_end(b[p + k]) => {
                         if !v.is_finite() {
                             return Err(ReadError::format(
                                 file,
@@ -160,6 +251,55 @@ mod tests {
 
     fn names(n: usize) -> Vec<String> {
         (0..n).map(|i| format!("c{i}")).collect()
+    }
+
+    #[test]
+    fn fast_path_agrees_with_fast_float2() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut checked = 0;
+        for _ in 0..20_000 {
+            let bits = next();
+            let v = f64::from_bits(bits >> 2) * if bits & 1 == 1 { -1.0 } else { 1.0 };
+            let mag = 10f64.powi((next() % 40) as i32 - 20);
+            let x = v.fract() * mag;
+            for s in [
+                format!("{x}"),
+                format!("{x:e}"),
+                format!("{x:.5e}"),
+                format!("{x:.3}"),
+                format!("{:.0}", x * 1e3),
+            ] {
+                let want = fast_float2::parse_partial::<f64, _>(s.as_bytes()).unwrap();
+                let got = parse_float(s.as_bytes()).unwrap();
+                assert_eq!(got.1, want.1, "{s}");
+                assert_eq!(got.0.to_bits(), want.0.to_bits(), "{s}");
+                checked += usize::from(parse_plain(s.as_bytes()).is_some());
+            }
+        }
+        assert!(checked > 50_000, "fast path taken {checked} times");
+        for s in [
+            "1e",
+            "1.5e+",
+            "-",
+            ".",
+            "nan",
+            "1e400",
+            "12345678901234567890",
+        ] {
+            assert_eq!(
+                parse_float(s.as_bytes()).map(|p| p.1),
+                fast_float2::parse_partial::<f64, _>(s.as_bytes())
+                    .ok()
+                    .map(|p| p.1),
+                "{s}"
+            );
+        }
     }
 
     #[test]
