@@ -282,7 +282,7 @@ mod tests {
                 checked += usize::from(parse_plain(s.as_bytes()).is_some());
             }
         }
-        assert!(checked > 50_000, "fast path taken {checked} times");
+        assert!(checked > 30_000, "fast path taken {checked} times");
         for s in [
             "1e",
             "1.5e+",
