@@ -259,12 +259,20 @@ impl DumpLocalReader {
         &self.files
     }
 
-    /// Contact frames through `spec`.
+    /// Contact frames through `spec`; ends after the first error.
     pub fn contacts(
         self,
         spec: ContactColumns,
     ) -> impl Iterator<Item = Result<ContactFrame, ReadError>> {
-        self.map(move |f| f.and_then(|f| f.contacts(&spec)))
+        let mut failed = false;
+        self.map_while(move |f| {
+            if failed {
+                return None;
+            }
+            let r = f.and_then(|f| f.contacts(&spec));
+            failed = r.is_err();
+            Some(r)
+        })
     }
 }
 
