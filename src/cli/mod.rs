@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod deck;
 mod scene_args;
 mod table2;
 mod theory;
@@ -37,6 +38,9 @@ pub enum Command {
     /// Table II: A_savage recomputed from the geometry (--savage-only), or assembled from runs.
     #[command(after_help = CONVENTIONS)]
     Table2(table2::Table2Args),
+    /// Render runnable LAMMPS deck folders: one scene, the whole study (--all), or the chute.
+    #[command(after_help = CONVENTIONS)]
+    Deck(Box<deck::DeckArgs>),
 }
 
 /// Parses the command line, runs the command and maps errors to a message and exit code 1.
@@ -45,6 +49,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Theory(c) => theory::run(c),
         Command::Table2(a) => table2::run(a),
+        Command::Deck(a) => deck::run(*a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

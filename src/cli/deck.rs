@@ -1,0 +1,100 @@
+//! `hopper-fit deck`: renders runnable LAMMPS deck folders (one scene, the whole study, or
+//! the inclined plane).
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use super::SceneArgs;
+use crate::deck::{write_chute_deck, write_study, write_wedge_deck};
+use crate::scene::{ChuteScene, Scale};
+
+/// Arguments of `deck`.
+#[derive(Debug, Args)]
+pub struct DeckArgs {
+    /// Scene selection and overrides (one wedge deck).
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Every Table I system (S1..S31) times `--seeds` seeds, with manifest.csv, jobs.txt and
+    /// an example Slurm array script.
+    #[arg(long, conflicts_with_all = ["chute", "system", "scene"])]
+    pub all: bool,
+    /// Seeds per system with `--all` (seeds 1..=N).
+    #[arg(long, default_value_t = 30, requires = "all")]
+    pub seeds: u64,
+    /// MPI ranks per job in the Slurm script written with `--all`.
+    #[arg(long, default_value_t = 4, requires = "all")]
+    pub ranks: u32,
+    /// The inclined plane (rough base, periodic x and y) instead of the wedge.
+    #[arg(long, conflicts_with_all = ["system", "scene"])]
+    pub chute: bool,
+    /// Inclination nu of the chute in degrees (paper: 19.5 to 24).
+    #[arg(long, requires = "chute")]
+    pub angle: Option<f64>,
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Overwrite a non-empty output folder.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Runs `deck`.
+pub fn run(a: DeckArgs) -> Result<()> {
+    if a.chute {
+        let angle = a.angle.context("--chute needs --angle DEGREES")?;
+        if !(angle.is_finite() && angle > 0.0 && angle < 90.0) {
+            bail!("--angle {angle}: expected an inclination strictly between 0 and 90 degrees");
+        }
+        let d_p = a.scene.dp.unwrap_or(0.1);
+        let mut scene = ChuteScene::paper(angle, d_p);
+        if let Some(seed) = a.scene.seed {
+            scene.seed = seed;
+        }
+        if let Some(mu) = a.scene.mu_p {
+            scene.contact.mu_p = mu;
+        }
+        let p = write_chute_deck(&scene, &a.out, a.force)?;
+        println!(
+            "{}: chute at {angle} deg, {} flowing grains on {} base grains, {} steps",
+            a.out.display(),
+            scene.n_particles,
+            p.n_base(),
+            p.estimated_steps()
+        );
+        return Ok(());
+    }
+    if a.all {
+        if a.seeds == 0 {
+            bail!("--seeds 0: expected at least one seed");
+        }
+        let scale = a.scene.scale.unwrap_or(Scale::Full);
+        let jobs = write_study(&a.out, scale, a.seeds, a.ranks, a.force)?;
+        let steps: u64 = jobs.iter().map(|j| j.steps).sum();
+        println!(
+            "{}: {} jobs ({} scale), {:.3e} steps in all; see manifest.csv, jobs.txt, slurm_array.sh",
+            a.out.display(),
+            jobs.len(),
+            scale.name(),
+            steps as f64
+        );
+        return Ok(());
+    }
+    if a.scene.is_unset() {
+        bail!("no scene: give --system S1..S31, --scene FILE, --all or --chute");
+    }
+    let scene = a.scene.resolve(None)?;
+    let p = write_wedge_deck(&scene, &a.out, a.force)?;
+    println!(
+        "{}: {} (seed {}), about {} grains after the cut, at most {} steps; run with \
+         lammps_inputs/run_lammps.sh {}",
+        a.out.display(),
+        scene.name,
+        scene.seed,
+        p.estimated_particles(scene.particles.mean_volume()),
+        p.estimated_steps(),
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,160 @@
+//! LAMMPS input decks for the scenes (paper Sec. III): `lammps_inputs/wedge.in` and
+//! `lammps_inputs/chute.in` are fixed texts driven by a `params.in` header that this module
+//! renders from a [`HopperScene`] or a [`ChuteScene`]. A rendered deck folder holds the deck,
+//! `contact.in`, `params.in` and the scene file (`scene.toml`), and runs unchanged with
+//! `lmp -in wedge.in` or `mpirun -np N lmp -in wedge.in`.
+
+mod chute;
+mod study;
+mod wedge;
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+pub use chute::ChuteParams;
+pub use study::{StudyJob, write_study};
+pub use wedge::WedgeParams;
+
+use crate::scene::{ChuteScene, HopperScene, SceneError};
+
+/// The wedge deck (`lammps_inputs/wedge.in`), embedded so that the binary renders it anywhere.
+pub const WEDGE_IN: &str = include_str!("../../lammps_inputs/wedge.in");
+/// The inclined-plane deck (`lammps_inputs/chute.in`).
+pub const CHUTE_IN: &str = include_str!("../../lammps_inputs/chute.in");
+/// Contact physics shared by both decks and the checks (`lammps_inputs/contact.in`).
+pub const CONTACT_IN: &str = include_str!("../../lammps_inputs/contact.in");
+
+/// A deck that cannot be rendered or written.
+#[derive(Debug, Error)]
+pub enum DeckError {
+    /// The scene is invalid.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// The scene is valid but the deck cannot be laid out for it.
+    #[error("cannot lay out the deck: {0}")]
+    Geometry(String),
+    /// The output folder exists and is not empty.
+    #[error("{0} exists and is not empty (pass --force to overwrite)")]
+    NotEmpty(PathBuf),
+    /// A file could not be written.
+    #[error("writing {path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The scene could not be serialised.
+    #[error("serialising the scene: {0}")]
+    Serialise(#[from] toml::ser::Error),
+}
+
+/// Creates `dir` (and parents); refuses an existing non-empty folder unless `force`.
+pub fn prepare_dir(dir: &Path, force: bool) -> Result<(), DeckError> {
+    let io = |source| DeckError::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    if dir.exists() {
+        let mut entries = fs::read_dir(dir).map_err(io)?;
+        if entries.next().is_some() && !force {
+            return Err(DeckError::NotEmpty(dir.to_path_buf()));
+        }
+    }
+    fs::create_dir_all(dir).map_err(io)
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> Result<(), DeckError> {
+    let path = dir.join(name);
+    fs::write(&path, text).map_err(|source| DeckError::Io { path, source })
+}
+
+/// Writes a runnable wedge deck folder for `scene`: `wedge.in`, `contact.in`, `params.in`
+/// and `scene.toml`. Returns the derived parameters.
+pub fn write_wedge_deck(
+    scene: &HopperScene,
+    dir: &Path,
+    force: bool,
+) -> Result<WedgeParams, DeckError> {
+    let params = WedgeParams::from_scene(scene)?;
+    prepare_dir(dir, force)?;
+    write(dir, "wedge.in", WEDGE_IN)?;
+    write(dir, "contact.in", CONTACT_IN)?;
+    write(dir, "params.in", &params.render(&scene.name))?;
+    write(dir, "scene.toml", &toml::to_string(scene)?)?;
+    Ok(params)
+}
+
+/// Writes a runnable inclined-plane deck folder: `chute.in`, `contact.in`, `params.in` and
+/// `scene.toml` (the serde [`ChuteScene`]).
+pub fn write_chute_deck(
+    scene: &ChuteScene,
+    dir: &Path,
+    force: bool,
+) -> Result<ChuteParams, DeckError> {
+    let params = ChuteParams::from_scene(scene)?;
+    prepare_dir(dir, force)?;
+    write(dir, "chute.in", CHUTE_IN)?;
+    write(dir, "contact.in", CONTACT_IN)?;
+    write(dir, "params.in", &params.render(&scene.name))?;
+    write(dir, "scene.toml", &toml::to_string(scene)?)?;
+    Ok(params)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Scale, system};
+
+    #[test]
+    fn refuses_to_overwrite_unless_forced() {
+        let dir = tempfile::tempdir().unwrap();
+        let s = system("S7").unwrap().at_scale(Scale::Ci);
+        write_wedge_deck(&s, dir.path(), false).unwrap();
+        let err = write_wedge_deck(&s, dir.path(), false).unwrap_err();
+        assert!(matches!(err, DeckError::NotEmpty(_)), "{err}");
+        write_wedge_deck(&s, dir.path(), true).unwrap();
+        let back: HopperScene =
+            toml::from_str(&fs::read_to_string(dir.path().join("scene.toml")).unwrap()).unwrap();
+        assert_eq!(back, s);
+    }
+
+    #[test]
+    fn every_variable_the_decks_use_is_rendered() {
+        let s = system("S2").unwrap().at_scale(Scale::Tiny);
+        let wedge = WedgeParams::from_scene(&s).unwrap().render(&s.name);
+        let c = ChuteScene::paper(22.0, 0.1);
+        let chute = ChuteParams::from_scene(&c).unwrap().render(&c.name);
+        for (params, deck) in [(wedge, WEDGE_IN), (chute, CHUTE_IN)] {
+            let files = [params.as_str(), deck, CONTACT_IN];
+            let defined: Vec<&str> = files
+                .iter()
+                .flat_map(|f| f.lines())
+                .filter(|l| l.trim_start().starts_with("variable"))
+                .filter_map(|l| l.split_whitespace().nth(1))
+                .collect();
+            for file in [deck, CONTACT_IN] {
+                for name in used_variables(file) {
+                    assert!(
+                        defined.contains(&name.as_str()),
+                        "a deck uses ${{{name}}} but nothing defines it"
+                    );
+                }
+            }
+        }
+    }
+
+    fn used_variables(deck: &str) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut rest = deck;
+        while let Some(i) = rest.find("${") {
+            let tail = &rest[i + 2..];
+            let j = tail.find('}').expect("closed ${");
+            out.push(tail[..j].to_string());
+            rest = &tail[j..];
+        }
+        out
+    }
+}
