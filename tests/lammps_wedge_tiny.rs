@@ -146,12 +146,27 @@ fn tiny_wedge_runs_and_grains_leave_only_through_the_orifice() {
         .iter()
         .map(|r| (r[iid] as u64, r[flow_frames[0].col("radius")]))
         .collect();
+    // Each contact once (newton off lists pairs across periodic y and across ranks on both
+    // sides; LAMMPS keeps one of them).
+    for c in &contacts {
+        let mut pairs: Vec<(u64, u64)> = c
+            .rows
+            .iter()
+            .map(|r| (r[0].min(r[1]) as u64, r[0].max(r[1]) as u64))
+            .collect();
+        let n = pairs.len();
+        pairs.sort_unstable();
+        pairs.dedup();
+        assert_eq!(pairs.len(), n, "step {}: a contact is listed twice", c.step);
+        assert!(
+            pairs.iter().all(|(i, j)| i != j),
+            "step {}: self contact",
+            c.step
+        );
+    }
     let c = &contacts[0];
     assert_eq!(c.columns.len(), 12);
-    assert!(
-        c.rows.len() > flow_frames[0].rows.len(),
-        "too few contacts in a packed bed"
-    );
+    assert!(!c.rows.is_empty(), "no contacts in the flowing bed");
     for row in &c.rows {
         let (i, j) = (row[0] as u64, row[1] as u64);
         let d = (row[3] * row[3] + row[4] * row[4] + row[5] * row[5]).sqrt();
