@@ -13,6 +13,7 @@
 pub mod analysis;
 pub mod cg;
 pub mod cli;
+pub mod deck;
 pub mod fit;
 pub mod frame;
 pub mod io;

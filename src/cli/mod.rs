@@ -10,6 +10,7 @@ mod analyze;
 mod bench;
 mod bench_reader;
 mod bench_theory;
+mod deck;
 mod inspect;
 mod scene_args;
 mod table2;
@@ -60,6 +61,9 @@ pub enum Command {
     /// Speed-against-error benchmarks.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Render runnable LAMMPS deck folders: one scene, the whole study (--all), or the chute.
+    #[command(after_help = CONVENTIONS)]
+    Deck(Box<deck::DeckArgs>),
 }
 
 /// Parses the command line, runs the command and maps errors to a message and exit code 1.
@@ -72,6 +76,7 @@ pub fn main() -> ExitCode {
         Some(Command::Table2(a)) => table2::run(a),
         Some(Command::Inspect(a)) => inspect::run(a),
         Some(Command::Bench(c)) => bench::run(c),
+        Some(Command::Deck(a)) => deck::run(*a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
