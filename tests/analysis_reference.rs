@@ -1,0 +1,139 @@
+//! The main command on the committed LAMMPS reference run (reference_data/lammps/S2-ci): the
+//! Savage assumptions hold where the paper says they do (issue 4, "what it must show").
+
+use std::path::Path;
+use std::process::Command;
+
+use hopper_fit::analysis::{RunOptions, analyse, analyse_run, discover};
+use hopper_fit::cg::Apex;
+use hopper_fit::cli::SceneArgs;
+use hopper_fit::fit::CentralRegion;
+
+const RUN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reference_data/lammps/S2-ci");
+
+fn analysis() -> hopper_fit::analysis::Analysis {
+    let runs = discover(&[format!("{RUN}/dumps")]).unwrap();
+    assert_eq!(runs.len(), 1, "one run folder");
+    let scene_path = runs[0].scene.clone().expect("scene.toml next to the dumps");
+    let scene = SceneArgs {
+        scene: Some(scene_path),
+        ..Default::default()
+    }
+    .resolve(None)
+    .unwrap();
+    let opts = RunOptions {
+        apex: Apex::default(),
+        threads: 2,
+        progress: false,
+    };
+    let result = analyse_run(&runs[0], &scene, &opts).unwrap();
+    analyse(vec![result], &scene).unwrap()
+}
+
+#[test]
+fn savage_assumptions_hold_on_the_lammps_reference_run() {
+    let a = analysis();
+    let s = &a.summary;
+    eprintln!("{}", serde_json::to_string_pretty(s).unwrap());
+    // v_r = -A/r in the central region.
+    assert!(s.a_r_squared.unwrap() > 0.98, "R^2 = {:?}", s.a_r_squared);
+    assert!(s.a_fitted.unwrap() > 0.0);
+    // k flat there.
+    assert_eq!(s.k_flat, Some(true));
+    let k = s.k_fitted.unwrap();
+    assert!((1.5..3.0).contains(&k), "k = {k}");
+    // sigma_rr peaks at intermediate r, with a non-zero exit stress.
+    let p = &a.profile.as_ref().unwrap().mean;
+    let (imax, _) = p
+        .sigma_rr
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.is_finite())
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .unwrap();
+    let region = CentralRegion::between_boundary_layers(s.r1_cm, s.r2_cm, 0.1);
+    assert!(
+        region.contains(p.r[imax]),
+        "max of sigma_rr at r = {}",
+        p.r[imax]
+    );
+    let f = s.exit_stress_fraction.unwrap();
+    assert!(f > 0.05 && f < 0.9, "exit stress fraction {f}");
+    // Steady discharge found, static bed found, mass flow rate positive with an error bar.
+    assert_eq!(s.steady_window_s.len(), 1);
+    assert!(s.frames_used >= 10 && s.static_frames_used >= 1);
+    assert!(s.mdot_g_per_s.unwrap() > 0.0 && s.mdot_se.unwrap() > 0.0);
+    // Savage with the fitted k overpredicts A (the paper: by 36-100 %).
+    assert!(s.a_savage.unwrap() > s.a_fitted.unwrap());
+}
+
+#[test]
+fn main_command_writes_tables_and_json() {
+    let out = tempfile::tempdir().unwrap();
+    let dumps: Vec<String> = std::fs::read_dir(Path::new(RUN).join("dumps"))
+        .unwrap()
+        .map(|e| e.unwrap().path().display().to_string())
+        .collect();
+    let run = |force: bool| {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_hopper-fit"));
+        cmd.arg("--dumps")
+            .args(&dumps)
+            .arg("--out")
+            .arg(out.path())
+            .arg("--json");
+        if force {
+            cmd.arg("--force");
+        }
+        cmd.output().unwrap()
+    };
+    let o = run(false);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "A_fitted",
+        "A_fitted_se",
+        "k_fitted",
+        "A_savage",
+        "mdot_g_per_s",
+        "mdot_se",
+        "exit_stress_fraction",
+        "mu_s",
+        "a",
+        "phi0",
+        "c",
+        "steady_window_s",
+        "frames_used",
+    ] {
+        assert!(json.get(key).is_some(), "JSON lacks `{key}`");
+    }
+    for f in [
+        "fits.json",
+        "profile.csv",
+        "profile.parquet",
+        "map.csv",
+        "count.csv",
+    ] {
+        assert!(out.path().join(f).is_file(), "{f} not written");
+    }
+    // A second run does not overwrite the results without --force.
+    let again = run(false);
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--force"));
+    assert!(run(true).status.success());
+}
+
+#[test]
+fn main_command_refuses_dumps_without_a_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = Path::new(RUN).join("dumps/flow.0000220000.particles.gz");
+    std::fs::copy(&src, dir.path().join("a.dump.gz")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
+        .arg("--dumps")
+        .arg(dir.path().join("a.dump.gz"))
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no scene"));
+}
