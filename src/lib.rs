@@ -11,6 +11,7 @@
 //! Units are CGS throughout (cm, g, s, dyn, dyn/cm^2); compressive stress is positive.
 
 pub mod cli;
+pub mod dem;
 pub mod frame;
 pub mod io;
 pub mod report;

@@ -6,7 +6,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
+mod bench_dem;
 mod scene_args;
+mod simulate;
 mod table2;
 mod theory;
 
@@ -37,6 +40,12 @@ pub enum Command {
     /// Table II: A_savage recomputed from the geometry (--savage-only), or assembled from runs.
     #[command(after_help = CONVENTIONS)]
     Table2(table2::Table2Args),
+    /// Run a wedge scene on the native DEM (paper Sec. III protocol).
+    #[command(after_help = CONVENTIONS)]
+    Simulate(Box<simulate::SimulateArgs>),
+    /// Benchmarks (`bench dem`: native DEM against LAMMPS).
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
 }
 
 /// Parses the command line, runs the command and maps errors to a message and exit code 1.
@@ -45,6 +54,8 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Theory(c) => theory::run(c),
         Command::Table2(a) => table2::run(a),
+        Command::Simulate(a) => simulate::run(*a),
+        Command::Bench(c) => bench::run(c),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -87,8 +87,8 @@ impl SceneArgs {
 
 /// Reads a scene file: JSON when it ends in `.json`, TOML otherwise.
 pub fn load_scene(path: &std::path::Path) -> Result<HopperScene> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading scene {}", path.display()))?;
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading scene {}", path.display()))?;
     let scene: HopperScene = if path.extension().is_some_and(|e| e == "json") {
         serde_json::from_str(&text).with_context(|| format!("{}: not a scene", path.display()))?
     } else {

@@ -1,10 +1,10 @@
+use super::G_CGS;
 use super::contact::{ContactParams, WallParams};
 use super::error::SceneError;
 use super::geometry::WedgeGeometry;
 use super::hopper::HopperScene;
 use super::particles::ParticleParams;
 use super::protocol::Scale;
-use super::G_CGS;
 
 /// Table I of the paper, as shipped in `reference_data/table1_systems.csv`.
 pub const TABLE1_CSV: &str = include_str!("../../reference_data/table1_systems.csv");
@@ -118,19 +118,29 @@ pub fn catalogue() -> Result<Vec<TableOneRow>, SceneError> {
         }
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         let get = |k: usize| -> Result<&str, SceneError> {
-            fields.get(idx[k]).copied().ok_or_else(|| SceneError::Catalogue {
-                line: i + 1,
-                message: format!("expected {} fields, found {}", header.len(), fields.len()),
-            })
+            fields
+                .get(idx[k])
+                .copied()
+                .ok_or_else(|| SceneError::Catalogue {
+                    line: i + 1,
+                    message: format!("expected {} fields, found {}", header.len(), fields.len()),
+                })
         };
         let num = |k: usize| -> Result<f64, SceneError> {
             let s = get(k)?;
             s.parse::<f64>().map_err(|_| SceneError::Catalogue {
                 line: i + 1,
-                message: format!("column `{}`: expected a number, found `{s}`", header[idx[k]]),
+                message: format!(
+                    "column `{}`: expected a number, found `{s}`",
+                    header[idx[k]]
+                ),
             })
         };
-        let r2 = if get(7)?.is_empty() { None } else { Some(num(7)?) };
+        let r2 = if get(7)?.is_empty() {
+            None
+        } else {
+            Some(num(7)?)
+        };
         rows.push(TableOneRow {
             system: get(0)?.to_string(),
             d0: num(1)?,
@@ -167,10 +177,19 @@ mod tests {
         for r in &rows {
             let s = r.scene();
             s.validate().unwrap_or_else(|e| panic!("{}: {e}", r.system));
-            assert!((s.restitution() - 0.88).abs() < 0.01, "{}: e = {}", r.system, s.restitution());
+            assert!(
+                (s.restitution() - 0.88).abs() < 0.01,
+                "{}: e = {}",
+                r.system,
+                s.restitution()
+            );
             assert!((s.wall_restitution() - 0.88).abs() < 1e-9);
             // Table I's time step is t_col / 50 for every system.
-            assert!((s.dt * 50.0 / s.collision_time() - 1.0).abs() < 0.03, "{}", r.system);
+            assert!(
+                (s.dt * 50.0 / s.collision_time() - 1.0).abs() < 0.03,
+                "{}",
+                r.system
+            );
         }
     }
 

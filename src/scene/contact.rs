@@ -50,11 +50,41 @@ impl ContactParams {
 
     /// Refuses unphysical values.
     pub fn validate(&self) -> Result<(), SceneError> {
-        check_open("kn", self.kn, 0.0, f64::INFINITY, "a positive stiffness in dyn/cm")?;
-        check_open("kt", self.kt, -1e-300, f64::INFINITY, "a non-negative stiffness")?;
-        check_open("gamma_n", self.gamma_n, -1e-300, f64::INFINITY, "a non-negative damping in 1/s")?;
-        check_open("gamma_t", self.gamma_t, -1e-300, f64::INFINITY, "a non-negative damping in 1/s")?;
-        check_open("mu_p", self.mu_p, -1e-300, f64::INFINITY, "a non-negative friction coefficient")
+        check_open(
+            "kn",
+            self.kn,
+            0.0,
+            f64::INFINITY,
+            "a positive stiffness in dyn/cm",
+        )?;
+        check_open(
+            "kt",
+            self.kt,
+            -1e-300,
+            f64::INFINITY,
+            "a non-negative stiffness",
+        )?;
+        check_open(
+            "gamma_n",
+            self.gamma_n,
+            -1e-300,
+            f64::INFINITY,
+            "a non-negative damping in 1/s",
+        )?;
+        check_open(
+            "gamma_t",
+            self.gamma_t,
+            -1e-300,
+            f64::INFINITY,
+            "a non-negative damping in 1/s",
+        )?;
+        check_open(
+            "mu_p",
+            self.mu_p,
+            -1e-300,
+            f64::INFINITY,
+            "a non-negative friction coefficient",
+        )
     }
 }
 
@@ -90,8 +120,20 @@ impl WallParams {
 
     /// Refuses unphysical values.
     pub fn validate(&self) -> Result<(), SceneError> {
-        check_open("wall.kn", self.kn, 0.0, f64::INFINITY, "a positive stiffness in dyn/cm")?;
-        check_open("wall.gamma_n", self.gamma_n, -1e-300, f64::INFINITY, "a non-negative damping")
+        check_open(
+            "wall.kn",
+            self.kn,
+            0.0,
+            f64::INFINITY,
+            "a positive stiffness in dyn/cm",
+        )?;
+        check_open(
+            "wall.gamma_n",
+            self.gamma_n,
+            -1e-300,
+            f64::INFINITY,
+            "a non-negative damping",
+        )
     }
 }
 
@@ -118,7 +160,11 @@ mod tests {
     fn silbert_l3_reproduces_table_one_base_case() {
         let c = ContactParams::silbert_l3(base_mass(), 0.1, 981.0, 0.5);
         assert!((c.kn / 2.568e6 - 1.0).abs() < 1e-3, "kn = {}", c.kn);
-        assert!((c.gamma_n / 4952.0 - 1.0).abs() < 1e-3, "gamma_n = {}", c.gamma_n);
+        assert!(
+            (c.gamma_n / 4952.0 - 1.0).abs() < 1e-3,
+            "gamma_n = {}",
+            c.gamma_n
+        );
     }
 
     #[test]

@@ -42,7 +42,13 @@ impl WedgeGeometry {
     /// Refuses a geometry that is not a hopper: theta_w outside (0, 180) degrees, r1 >= r2,
     /// non-positive widths, non-finite values.
     pub fn validate(&self) -> Result<(), SceneError> {
-        check_open("d0", self.d0, 0.0, f64::INFINITY, "a positive orifice width in cm")?;
+        check_open(
+            "d0",
+            self.d0,
+            0.0,
+            f64::INFINITY,
+            "a positive orifice width in cm",
+        )?;
         check_open(
             "theta_w_deg",
             self.theta_w_deg,
@@ -50,7 +56,13 @@ impl WedgeGeometry {
             180.0,
             "a full wedge angle strictly between 0 and 180 degrees",
         )?;
-        check_open("l_y", self.l_y, 0.0, f64::INFINITY, "a positive thickness in cm")?;
+        check_open(
+            "l_y",
+            self.l_y,
+            0.0,
+            f64::INFINITY,
+            "a positive thickness in cm",
+        )?;
         check_open(
             "r2",
             self.r2,
@@ -85,7 +97,10 @@ mod tests {
             r2: 1.0,
             l_y: 1.0,
         };
-        assert!(matches!(g.validate(), Err(SceneError::Invalid { name: "r2", .. })));
+        assert!(matches!(
+            g.validate(),
+            Err(SceneError::Invalid { name: "r2", .. })
+        ));
         g.r2 = 11.0;
         for bad in [0.0, 180.0, -5.0, f64::NAN] {
             g.theta_w_deg = bad;

@@ -107,7 +107,12 @@ impl HopperScene {
         }
         s.protocol = scale.protocol();
         s.scale = scale;
-        let base = self.name.split('-').next().unwrap_or(&self.name).to_string();
+        let base = self
+            .name
+            .split('-')
+            .next()
+            .unwrap_or(&self.name)
+            .to_string();
         s.name = match scale {
             Scale::Full => base,
             _ => format!("{base}-{}", scale.name()),
@@ -124,17 +129,19 @@ impl HopperScene {
             s.particles.d_p = d_p;
             let l3 = ContactParams::silbert_l3(s.mean_mass(), d_p, s.g, s.contact.mu_p);
             // Keep a non-default stiffness multiple (S18/S19) while rescaling with d_p.
-            let kn_factor = s.contact.kn / ContactParams::silbert_l3(
-                self.mean_mass(),
-                self.particles.d_p,
-                self.g,
-                self.contact.mu_p,
-            )
-            .kn;
+            let kn_factor = s.contact.kn
+                / ContactParams::silbert_l3(
+                    self.mean_mass(),
+                    self.particles.d_p,
+                    self.g,
+                    self.contact.mu_p,
+                )
+                .kn;
             s.contact.kn = l3.kn * kn_factor;
             s.contact.kt = 2.0 / 7.0 * s.contact.kn;
             s.contact.gamma_n = l3.gamma_n * kn_factor.sqrt();
-            s.wall = WallParams::for_restitution(s.contact.kn, s.mean_mass(), self.wall_restitution());
+            s.wall =
+                WallParams::for_restitution(s.contact.kn, s.mean_mass(), self.wall_restitution());
             s.dt = s.collision_time() / 50.0;
             s.geometry.l_y *= ratio;
         }
@@ -174,7 +181,13 @@ impl HopperScene {
         self.particles.validate()?;
         self.contact.validate()?;
         self.wall.validate()?;
-        check_open("g", self.g, 0.0, f64::INFINITY, "a positive gravity in cm/s^2")?;
+        check_open(
+            "g",
+            self.g,
+            0.0,
+            f64::INFINITY,
+            "a positive gravity in cm/s^2",
+        )?;
         let t_col = self.collision_time();
         check_open(
             "dt",
@@ -216,7 +229,12 @@ mod tests {
             .unwrap();
         assert!((s.contact.kn / s31.contact.kn - 1.0).abs() < 2e-3);
         assert!((s.contact.gamma_n / s31.contact.gamma_n - 1.0).abs() < 2e-3);
-        assert!((s.dt / s31.dt - 1.0).abs() < 0.02, "dt {} vs {}", s.dt, s31.dt);
+        assert!(
+            (s.dt / s31.dt - 1.0).abs() < 0.02,
+            "dt {} vs {}",
+            s.dt,
+            s31.dt
+        );
         assert!((s.geometry.l_y - 3.0).abs() < 1e-12);
     }
 

@@ -44,7 +44,13 @@ impl ParticleParams {
 
     /// Refuses unphysical values.
     pub fn validate(&self) -> Result<(), SceneError> {
-        check_open("d_p", self.d_p, 0.0, f64::INFINITY, "a positive diameter in cm")?;
+        check_open(
+            "d_p",
+            self.d_p,
+            0.0,
+            f64::INFINITY,
+            "a positive diameter in cm",
+        )?;
         check_open(
             "polydispersity",
             self.polydispersity + 1.0,
@@ -57,7 +63,13 @@ impl ParticleParams {
             value: self.polydispersity,
             expected: "a relative half-width in [0, 1)",
         })?;
-        check_open("rho_p", self.rho_p, 0.0, f64::INFINITY, "a positive density in g/cm^3")
+        check_open(
+            "rho_p",
+            self.rho_p,
+            0.0,
+            f64::INFINITY,
+            "a positive density in g/cm^3",
+        )
     }
 }
 

@@ -1,0 +1,297 @@
+//! `hopper-fit bench dem`: one reduced wedge (a Table I system at a small scale, default
+//! S2 at `ci`), the same lattice fill and the same number of steps of the first protocol phase
+//! (the fill settling onto the closed orifice: radial gravity, walls, contacts with history),
+//! on the native engine and, with `--against-lammps`, on the PyPI LAMMPS through a deck with
+//! the physics of `lammps_inputs/wedge.in` (same pair style, walls, `fix addforce` gravity,
+//! `fix nve/sphere`, skin) started from a data file of the identical particles.
+//! Reports particle-steps per second on 1 and 2 cores (or `--threads N` only).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+
+use super::SceneArgs;
+use super::simulate::thread_pool;
+use crate::dem::wedge::{WedgeLayout, engine_for};
+use crate::dem::{Particles, wedge::PLATE};
+use crate::scene::{HopperScene, Scale};
+
+/// Arguments of `bench dem`.
+#[derive(Debug, Args)]
+pub struct BenchDemArgs {
+    /// The scene (default: S2 at scale ci).
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Also run LAMMPS (needs the venv of lammps_inputs/install_lammps.sh; folder from
+    /// HOPPER_FIT_LAMMPS_VENV, default ./.venv-lammps).
+    #[arg(long)]
+    pub against_lammps: bool,
+    /// Only this core count (default: 1 and 2).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Time steps per run.
+    #[arg(long, default_value_t = 10_000)]
+    pub steps: u64,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Scratch folder for the LAMMPS run (default: a temporary folder).
+    #[arg(long)]
+    pub workdir: Option<PathBuf>,
+}
+
+/// One measured configuration.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BenchRow {
+    /// Grains.
+    pub particles: usize,
+    /// Time steps.
+    pub steps: u64,
+    /// Cores (threads or MPI ranks).
+    pub threads: usize,
+    /// Native engine throughput.
+    pub native_particle_steps_per_s: f64,
+    /// LAMMPS throughput (from its loop time), when run.
+    pub lammps_particle_steps_per_s: Option<f64>,
+    /// native / LAMMPS.
+    pub ratio: Option<f64>,
+}
+
+/// Runs `bench dem`.
+pub fn run(a: BenchDemArgs) -> Result<()> {
+    let mut scene_args = a.scene.clone();
+    if scene_args.is_unset() {
+        scene_args.system = Some("S2".into());
+        scene_args.scale = scene_args.scale.or(Some(Scale::Ci));
+    }
+    let scene = scene_args.resolve(None)?;
+    let layout = WedgeLayout::from_scene(&scene)?;
+    let particles = layout.fill(&scene);
+    let threads: Vec<usize> = a.threads.map_or(vec![1, 2], |t| vec![t]);
+    let tmp;
+    let workdir = match &a.workdir {
+        Some(w) => w.clone(),
+        None => {
+            tmp = tempdir()?;
+            tmp.clone()
+        }
+    };
+    let mut rows = Vec::new();
+    for &t in &threads {
+        let native = native_rate(&scene, &layout, &particles, a.steps, t)?;
+        let lammps = if a.against_lammps {
+            Some(lammps_rate(
+                &scene, &layout, &particles, a.steps, t, &workdir,
+            )?)
+        } else {
+            None
+        };
+        rows.push(BenchRow {
+            particles: particles.len(),
+            steps: a.steps,
+            threads: t,
+            native_particle_steps_per_s: native,
+            lammps_particle_steps_per_s: lammps,
+            ratio: lammps.map(|l| native / l),
+        });
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        println!(
+            "{}: {} grains, {} steps of the fill settling",
+            scene.name,
+            particles.len(),
+            a.steps
+        );
+        println!("cores  native (particle-steps/s)  LAMMPS (particle-steps/s)  ratio");
+        for r in &rows {
+            println!(
+                "{:>5}  {:>26.3e}  {:>25}  {:>5}",
+                r.threads,
+                r.native_particle_steps_per_s,
+                r.lammps_particle_steps_per_s
+                    .map_or("-".into(), |l| format!("{l:.3e}")),
+                r.ratio.map_or("-".into(), |x| format!("{x:.2}"))
+            );
+        }
+    }
+    Ok(())
+}
+
+fn tempdir() -> Result<PathBuf> {
+    let dir = std::env::temp_dir().join(format!("hopper-fit-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)?;
+    Ok(dir)
+}
+
+fn native_rate(
+    scene: &HopperScene,
+    layout: &WedgeLayout,
+    p: &Particles,
+    steps: u64,
+    threads: usize,
+) -> Result<f64> {
+    let pool = thread_pool(Some(threads))?;
+    pool.install(|| -> Result<f64> {
+        let mut e = engine_for(scene, layout, p.clone())?;
+        e.set_wall_enabled(PLATE, true);
+        let start = Instant::now();
+        let mut particle_steps = 0.0;
+        for _ in 0..steps {
+            particle_steps += e.len() as f64;
+            e.step()?;
+        }
+        Ok(particle_steps / start.elapsed().as_secs_f64())
+    })
+}
+
+fn lammps_rate(
+    scene: &HopperScene,
+    layout: &WedgeLayout,
+    p: &Particles,
+    steps: u64,
+    cores: usize,
+    dir: &Path,
+) -> Result<f64> {
+    let venv = std::env::var_os("HOPPER_FIT_LAMMPS_VENV")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(".venv-lammps"));
+    let lmp = venv.join("bin/lmp");
+    if !lmp.exists() {
+        bail!(
+            "no LAMMPS at {}: run lammps_inputs/install_lammps.sh or set HOPPER_FIT_LAMMPS_VENV",
+            lmp.display()
+        );
+    }
+    std::fs::write(dir.join("bench.data"), data_file(layout, p))?;
+    std::fs::write(dir.join("bench.in"), deck(scene, layout, steps))?;
+    let lib = venv.join("lib");
+    let ld = match std::env::var("LD_LIBRARY_PATH") {
+        Ok(old) if !old.is_empty() => format!("{}:{old}", lib.display()),
+        _ => lib.display().to_string(),
+    };
+    let mut cmd = if cores > 1 {
+        let mut c = Command::new(venv.join("bin/mpirun"));
+        c.arg("-np").arg(cores.to_string()).arg(&lmp);
+        c
+    } else {
+        Command::new(&lmp)
+    };
+    let out = cmd
+        .args([
+            "-in",
+            "bench.in",
+            "-log",
+            "log.lammps",
+            "-nocite",
+            "-screen",
+            "none",
+        ])
+        .current_dir(dir)
+        .env("LD_LIBRARY_PATH", ld)
+        .env("OMP_NUM_THREADS", "1")
+        .output()
+        .with_context(|| format!("running {}", lmp.display()))?;
+    let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap_or_default();
+    if !out.status.success() {
+        bail!(
+            "LAMMPS failed ({}): {}\n{}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr),
+            log.lines().rev().take(10).collect::<Vec<_>>().join("\n")
+        );
+    }
+    parse_loop_rate(&log)
+        .with_context(|| format!("{}/log.lammps: no `Loop time` line", dir.display()))
+}
+
+/// Particle-steps per second from `Loop time of T on P procs for S steps with N atoms`.
+fn parse_loop_rate(log: &str) -> Option<f64> {
+    let line = log.lines().rev().find(|l| l.starts_with("Loop time of"))?;
+    let w: Vec<&str> = line.split_whitespace().collect();
+    let t: f64 = w.get(3)?.parse().ok()?;
+    let steps: f64 = w.get(8)?.parse().ok()?;
+    let atoms: f64 = w.get(11)?.parse().ok()?;
+    Some(steps * atoms / t)
+}
+
+/// The particles as a LAMMPS `atom_style sphere` data file (id type diameter density x y z).
+fn data_file(layout: &WedgeLayout, p: &Particles) -> String {
+    let d = &layout.domain;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "hopper-fit bench: native lattice fill\n\n{} atoms\n1 atom types\n",
+        p.len()
+    );
+    for (k, ax) in ["x", "y", "z"].iter().enumerate() {
+        let _ = writeln!(s, "{} {} {ax}lo {ax}hi", d.lo[k], d.hi[k]);
+    }
+    let _ = writeln!(s, "\nAtoms # sphere\n");
+    for i in 0..p.len() {
+        let r = p.radius[i];
+        let rho = p.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * r * r * r);
+        let x = p.pos[i];
+        let _ = writeln!(
+            s,
+            "{} 1 {} {} {} {} {}",
+            p.id[i],
+            2.0 * r,
+            rho,
+            x[0],
+            x[1],
+            x[2]
+        );
+    }
+    s
+}
+
+/// The physics of `lammps_inputs/wedge.in` (phase 0), reading the bench data file.
+fn deck(scene: &HopperScene, layout: &WedgeLayout, steps: u64) -> String {
+    let c = &scene.contact;
+    let w = &scene.wall;
+    let (ca, sa) = (layout.cos_a, layout.sin_a);
+    format!(
+        "units cgs\natom_style sphere\ndimension 3\nboundary f p f\nnewton off\natom_modify map array\n\
+         comm_modify vel yes\nread_data bench.data\n\
+         pair_style gran/hooke/history {kn} NULL {gn} 0.0 {mu} 0\npair_coeff * *\n\
+         neighbor {skin} bin\nneigh_modify delay 0 every 1 check yes\ntimestep {dt}\n\
+         region wall_left plane 0.0 0.0 0.0 {ca} 0.0 {sa} side in units box\n\
+         region wall_right plane 0.0 0.0 0.0 {mca} 0.0 {sa} side in units box\n\
+         region plate plane 0.0 0.0 {ze} 0.0 0.0 1.0 side in units box\n\
+         fix wall_l all wall/gran/region hooke {kw} NULL {gw} 0.0 0.0 0 region wall_left\n\
+         fix wall_r all wall/gran/region hooke {kw} NULL {gw} 0.0 0.0 0 region wall_right\n\
+         fix orifice all wall/gran/region hooke {kw} NULL {gw} 0.0 0.0 0 region plate\n\
+         variable rxz atom sqrt(x*x+z*z)\nvariable gx atom -mass*{g}*x/v_rxz\nvariable gz atom -mass*{g}*z/v_rxz\n\
+         fix gravity all addforce v_gx 0.0 v_gz\nfix integrate all nve/sphere\n\
+         thermo 1000\nrun {steps}\n",
+        kn = c.kn,
+        gn = c.gamma_n,
+        mu = c.mu_p,
+        skin = 0.2 * scene.particles.d_p,
+        dt = scene.dt,
+        mca = -ca,
+        ze = layout.z_exit,
+        kw = w.kn,
+        gw = w.gamma_n,
+        g = scene.g,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loop_time_line_gives_particle_steps_per_second() {
+        let log =
+            "x\nLoop time of 2.5 on 1 procs for 10000 steps with 5000 atoms\n\nPerformance: ...";
+        assert_eq!(parse_loop_rate(log), Some(2.0e7));
+        assert_eq!(parse_loop_rate("no loop"), None);
+    }
+}

@@ -1,0 +1,125 @@
+//! `hopper-fit simulate`: runs a wedge scene on the native DEM and writes a run folder
+//! (scene.toml, count.txt, dumps/*.gz in the deck's layout, summary.json).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::SceneArgs;
+use crate::dem::{DumpSink, Progress, WedgeRun};
+
+/// Arguments of `simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The scene.
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Output folder (must be empty or absent unless --force).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Overwrite a non-empty output folder.
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Refuses a non-empty folder unless `force`.
+pub(crate) fn prepare_out_dir(out: &Path, force: bool) -> Result<()> {
+    if out.exists() {
+        let non_empty = std::fs::read_dir(out)
+            .with_context(|| format!("reading {}", out.display()))?
+            .next()
+            .is_some();
+        if non_empty && !force {
+            bail!(
+                "{} is not empty: choose another --out or pass --force",
+                out.display()
+            );
+        }
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))
+}
+
+/// Builds the rayon pool of `threads` workers (all cores when `None`).
+pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        if n == 0 {
+            bail!("--threads must be at least 1");
+        }
+        b = b.num_threads(n);
+    }
+    Ok(b.build()?)
+}
+
+/// Runs `simulate`.
+pub fn run(a: SimulateArgs) -> Result<()> {
+    let scene = a.scene.resolve(None)?;
+    prepare_out_dir(&a.out, a.force)?;
+    std::fs::write(a.out.join("scene.toml"), toml::to_string(&scene)?)
+        .with_context(|| format!("writing {}/scene.toml", a.out.display()))?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
+            .context("installing the Ctrl-C handler")?;
+    }
+    let pool = thread_pool(a.threads)?;
+    let bar = if a.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1)
+    };
+    bar.set_style(ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} steps  {msg}",
+    )?);
+    let mut on_progress = |p: &Progress| {
+        bar.set_length(p.estimated_steps.max(p.step));
+        bar.set_position(p.step);
+        bar.set_message(format!(
+            "t = {:.4} s  phase {}  N_hopper = {}  {:.2e} particle-steps/s",
+            p.time,
+            p.phase.name(),
+            p.n_hopper,
+            p.particle_steps_per_s
+        ));
+    };
+    let mut sink = DumpSink::create(&a.out)?;
+    let summary = pool.install(|| -> Result<_> {
+        let run = WedgeRun::new(&scene, &mut sink, &stop, &mut on_progress)?;
+        Ok(run.run()?)
+    })?;
+    bar.finish_and_clear();
+    std::fs::write(
+        a.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )
+    .with_context(|| format!("writing {}/summary.json", a.out.display()))?;
+    println!(
+        "{}: {} steps ({:.4} s simulated) in {:.1} s wall, {:.3e} particle-steps/s; \
+         {} grains after the cut, {} left during collection, mdot = {:.3} g/s; {} frames in {}",
+        scene.name,
+        summary.steps,
+        summary.time,
+        summary.wall_seconds,
+        summary.particle_steps / summary.wall_seconds,
+        summary.particles_after_cut,
+        summary.exited_during_collection,
+        summary.mass_flow_rate,
+        summary.frames,
+        a.out.display()
+    );
+    if summary.interrupted {
+        println!("interrupted: the files written so far are complete");
+    }
+    Ok(())
+}

@@ -1,0 +1,262 @@
+//! The particle-particle contact law, computed as LAMMPS `pair_style gran/hooke/history` does
+//! (Silbert et al. L3; paper Sec. III): Hookean normal spring with velocity damping on the
+//! effective mass, a tangential spring on the accumulated shear displacement, Coulomb cap.
+//!
+//! With `del = r_i - r_j`, `r = |del|`, `vr = v_i - v_j`:
+//! - normal: `F_n = (kn (R_i + R_j - r) / r - m_eff gamma_n (vr . del) / r^2) del`,
+//!   `m_eff = m_i m_j / (m_i + m_j)`;
+//! - relative surface velocity `vtr = vt - del x (R_i w_i + R_j w_j) / r` (vt: tangential part
+//!   of vr);
+//! - history: `s += vtr dt`, then the component of `s` along `del` is removed;
+//! - tangential: `F_t = -(kt s + m_eff gamma_t vtr)`; if `|F_t| > mu_p |F_n|`, both `F_t` and
+//!   `s` are scaled so that `|F_t| = mu_p |F_n|` (sliding);
+//! - torque on i: `-R_i (del x F_t) / r`, on j: `-R_j (del x F_t) / r` (the same sign: both
+//!   grains are spun the same way by the tangential pair force).
+
+use crate::scene::ContactParams;
+
+/// Parameters of the pair law in the form the force loop uses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairLaw {
+    /// Normal stiffness (dyn/cm).
+    pub kn: f64,
+    /// Tangential stiffness (dyn/cm).
+    pub kt: f64,
+    /// Normal damping (1/s).
+    pub gamma_n: f64,
+    /// Tangential damping (1/s; L3: 0).
+    pub gamma_t: f64,
+    /// Friction coefficient.
+    pub mu_p: f64,
+    /// Time step (s), for the history increment.
+    pub dt: f64,
+}
+
+/// Forces of one contact on particle i (dyn) and the torque lever used for both grains.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PairForce {
+    /// Normal force on i (dyn).
+    pub normal: [f64; 3],
+    /// Tangential force on i (dyn).
+    pub tangential: [f64; 3],
+    /// `(del x F_t) / r` (dyn); the torque on i is `-R_i` times this, on j `-R_j` times this.
+    pub torque_lever: [f64; 3],
+}
+
+/// One contact as `compute pair/local` + `property/local` report it (dump local columns
+/// `c_cp[1] c_cp[2] c_cf[1..10]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactRecord {
+    /// Id of particle i.
+    pub id_i: u64,
+    /// Id of particle j.
+    pub id_j: u64,
+    /// Centre distance (cm).
+    pub dist: f64,
+    /// Branch vector r_i - r_j (cm), minimum image.
+    pub branch: [f64; 3],
+    /// Normal force on i (dyn).
+    pub normal: [f64; 3],
+    /// Tangential force on i (dyn).
+    pub tangential: [f64; 3],
+}
+
+impl PairLaw {
+    /// The law of a scene's contact parameters with time step `dt` (s).
+    pub fn new(c: &ContactParams, dt: f64) -> Self {
+        Self {
+            kn: c.kn,
+            kt: c.kt,
+            gamma_n: c.gamma_n,
+            gamma_t: c.gamma_t,
+            mu_p: c.mu_p,
+            dt,
+        }
+    }
+
+    /// True when the tangential force can be non-zero, so history must be stored. With
+    /// mu_p = 0 LAMMPS rescales the tangential force to zero every step; skipping it is exact.
+    pub fn needs_history(&self) -> bool {
+        self.mu_p > 0.0
+    }
+
+    /// Force of a touching pair (`rsq < (R_i + R_j)^2`). `shear` is the pair's history seen
+    /// from i; it is advanced (increment, rotation, Coulomb rescale) when `update` is true, as
+    /// in a force evaluation, and only read when false, as in `compute pair/local`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn force(
+        &self,
+        del: [f64; 3],
+        rsq: f64,
+        radi: f64,
+        radj: f64,
+        vr: [f64; 3],
+        omega_i: [f64; 3],
+        omega_j: [f64; 3],
+        meff: f64,
+        shear: Option<&mut [f64; 3]>,
+        update: bool,
+    ) -> PairForce {
+        let r = rsq.sqrt();
+        let rinv = 1.0 / r;
+        let rsqinv = 1.0 / rsq;
+        let vnnr = vr[0] * del[0] + vr[1] * del[1] + vr[2] * del[2];
+        let damp = meff * self.gamma_n * vnnr * rsqinv;
+        let ccel = self.kn * (radi + radj - r) * rinv - damp;
+        let normal = [del[0] * ccel, del[1] * ccel, del[2] * ccel];
+        let Some(shear) = shear else {
+            return PairForce {
+                normal,
+                ..Default::default()
+            };
+        };
+        let vn = [
+            del[0] * vnnr * rsqinv,
+            del[1] * vnnr * rsqinv,
+            del[2] * vnnr * rsqinv,
+        ];
+        let vt = [vr[0] - vn[0], vr[1] - vn[1], vr[2] - vn[2]];
+        let wr = [
+            (radi * omega_i[0] + radj * omega_j[0]) * rinv,
+            (radi * omega_i[1] + radj * omega_j[1]) * rinv,
+            (radi * omega_i[2] + radj * omega_j[2]) * rinv,
+        ];
+        let vtr = [
+            vt[0] - (del[2] * wr[1] - del[1] * wr[2]),
+            vt[1] - (del[0] * wr[2] - del[2] * wr[0]),
+            vt[2] - (del[1] * wr[0] - del[0] * wr[1]),
+        ];
+        let mut s = *shear;
+        if update {
+            s[0] += vtr[0] * self.dt;
+            s[1] += vtr[1] * self.dt;
+            s[2] += vtr[2] * self.dt;
+        }
+        let shrmag = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
+        // Keep the shear displacement in the tangent plane as the contact rotates.
+        let rsht = (s[0] * del[0] + s[1] * del[1] + s[2] * del[2]) * rsqinv;
+        if update {
+            s[0] -= rsht * del[0];
+            s[1] -= rsht * del[1];
+            s[2] -= rsht * del[2];
+        }
+        let mgt = meff * self.gamma_t;
+        let mut fs = [
+            -(self.kt * s[0] + mgt * vtr[0]),
+            -(self.kt * s[1] + mgt * vtr[1]),
+            -(self.kt * s[2] + mgt * vtr[2]),
+        ];
+        let fs_mag = (fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2]).sqrt();
+        let fn_cap = self.mu_p * (ccel * r).abs();
+        if fs_mag > fn_cap {
+            if shrmag != 0.0 {
+                let ratio = fn_cap / fs_mag;
+                if update {
+                    for k in 0..3 {
+                        let visc = mgt * vtr[k] / self.kt;
+                        s[k] = ratio * (s[k] + visc) - visc;
+                    }
+                }
+                fs = [fs[0] * ratio, fs[1] * ratio, fs[2] * ratio];
+            } else {
+                fs = [0.0; 3];
+            }
+        }
+        if update {
+            *shear = s;
+        }
+        let torque_lever = [
+            rinv * (del[1] * fs[2] - del[2] * fs[1]),
+            rinv * (del[2] * fs[0] - del[0] * fs[2]),
+            rinv * (del[0] * fs[1] - del[1] * fs[0]),
+        ];
+        PairForce {
+            normal,
+            tangential: fs,
+            torque_lever,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn law(mu_p: f64) -> PairLaw {
+        PairLaw {
+            kn: 2.568e6,
+            kt: 2.0 / 7.0 * 2.568e6,
+            gamma_n: 4952.0,
+            gamma_t: 0.0,
+            mu_p,
+            dt: 1e-6,
+        }
+    }
+
+    #[test]
+    fn static_overlap_gives_kn_delta_along_the_branch() {
+        let f = law(0.5).force(
+            [0.0, 0.0, 0.099],
+            0.099f64.powi(2),
+            0.05,
+            0.05,
+            [0.0; 3],
+            [0.0; 3],
+            [0.0; 3],
+            1e-3,
+            Some(&mut [0.0; 3]),
+            true,
+        );
+        assert!(
+            (f.normal[2] - 2.568e6 * 0.001).abs() < 1e-6,
+            "{:?}",
+            f.normal
+        );
+        assert_eq!(f.tangential, [0.0; 3]);
+    }
+
+    #[test]
+    fn swapping_i_and_j_negates_force_and_history_exactly() {
+        let l = law(0.5);
+        let del = [0.013, -0.02, 0.09];
+        let rsq = del.iter().map(|d| d * d).sum::<f64>();
+        let (mut s_ij, mut s_ji) = ([1e-5, 2e-6, -3e-6], [-1e-5, -2e-6, 3e-6]);
+        let (wi, wj) = ([3.0, -1.0, 2.0], [0.5, 4.0, -7.0]);
+        let vr = [1.2, -0.3, 0.7];
+        for _ in 0..5 {
+            let a = l.force(
+                del,
+                rsq,
+                0.05,
+                0.052,
+                vr,
+                wi,
+                wj,
+                1e-3,
+                Some(&mut s_ij),
+                true,
+            );
+            let nd = [-del[0], -del[1], -del[2]];
+            let nv = [-vr[0], -vr[1], -vr[2]];
+            let b = l.force(
+                nd,
+                rsq,
+                0.052,
+                0.05,
+                nv,
+                wj,
+                wi,
+                1e-3,
+                Some(&mut s_ji),
+                true,
+            );
+            for k in 0..3 {
+                assert_eq!(a.normal[k], -b.normal[k]);
+                assert_eq!(a.tangential[k], -b.tangential[k]);
+                assert_eq!(a.torque_lever[k], b.torque_lever[k]);
+                assert_eq!(s_ij[k], -s_ji[k]);
+            }
+        }
+    }
+}

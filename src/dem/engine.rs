@@ -1,0 +1,419 @@
+//! One time step of the engine, in the order of a LAMMPS `run` with `fix nve/sphere`:
+//! half kick + drift, neighbour check (rebuild when a particle moved more than skin / 2),
+//! pair forces, wall forces, body force, half kick. Force evaluation runs on the rayon pool of
+//! the caller; the result does not depend on its size (see [`crate::dem`]).
+
+use rayon::prelude::*;
+
+use super::body_force::BodyForce;
+use super::contact::{ContactRecord, PairLaw};
+use super::error::DemError;
+use super::integrator::{final_integrate, initial_integrate};
+use super::neighbor::{Domain, NeighborList};
+use super::state::Particles;
+use super::walls::PlaneWall;
+use crate::frame::{ParticleFrame, SimBox};
+
+/// Largest overlap, as a fraction of the smaller radius, before a run is stopped as
+/// under-resolved. Silbert L3 beds 100 grains deep overlap by about 1e-3 of a radius.
+pub const MAX_OVERLAP_FRACTION: f64 = 0.1;
+
+/// Fewest time steps per binary collision time the engine accepts (the paper uses 50).
+pub const MIN_STEPS_PER_COLLISION: f64 = 10.0;
+
+/// What the engine integrates: contact law (with dt), walls, body force, box, skin.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EngineConfig {
+    /// Pair law and time step.
+    pub law: PairLaw,
+    /// Plane walls (index = wall number in error messages).
+    pub walls: Vec<PlaneWall>,
+    /// Gravity.
+    pub body: BodyForce,
+    /// Box and periodicity.
+    pub domain: Domain,
+    /// Verlet skin (cm).
+    pub skin: f64,
+}
+
+/// The worst overlap found in a force pass: (fraction, id, partner), partner < 0 for a wall.
+type Worst = (f64, u64, i64);
+
+fn worse(a: Worst, b: Worst) -> Worst {
+    // Deterministic for any reduction order: larger fraction, then smaller ids.
+    if a.0 > b.0 || (a.0 == b.0 && (a.1, a.2) < (b.1, b.2)) {
+        a
+    } else {
+        b
+    }
+}
+
+/// A running simulation.
+#[derive(Debug, Clone)]
+pub struct Engine {
+    /// What is simulated.
+    pub config: EngineConfig,
+    /// The grains.
+    pub particles: Particles,
+    list: NeighborList,
+    /// Steps taken.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Neighbour-list builds so far.
+    pub rebuilds: u64,
+}
+
+impl Engine {
+    /// Checks the time step against the stiffest contact, builds the neighbour list and
+    /// evaluates the initial forces (without advancing the history, as LAMMPS's setup).
+    pub fn new(config: EngineConfig, particles: Particles) -> Result<Self, DemError> {
+        let law = config.law;
+        if !(law.dt > 0.0 && law.dt.is_finite()) {
+            return Err(DemError::Invalid(format!(
+                "time step {} s is not positive",
+                law.dt
+            )));
+        }
+        if config.skin.is_nan() || config.skin <= 0.0 {
+            return Err(DemError::Invalid(format!(
+                "skin {} cm is not positive",
+                config.skin
+            )));
+        }
+        if !particles.is_empty() {
+            let m = particles.min_mass();
+            let mut t_col = half_period(law.kn, law.gamma_n, 0.5 * m);
+            for w in &config.walls {
+                t_col = t_col.min(half_period(w.kn, w.gamma_n, m));
+            }
+            if law.dt > t_col / MIN_STEPS_PER_COLLISION {
+                return Err(DemError::TimeStepTooLarge {
+                    dt: law.dt,
+                    t_col,
+                    min_steps: MIN_STEPS_PER_COLLISION,
+                });
+            }
+        }
+        let mut particles = particles;
+        let list = NeighborList::build(
+            &mut particles,
+            &config.domain,
+            config.skin,
+            law.needs_history(),
+            None,
+            0,
+        )?;
+        let mut e = Self {
+            config,
+            particles,
+            list,
+            step: 0,
+            time: 0.0,
+            rebuilds: 1,
+        };
+        e.compute_forces(false)?;
+        Ok(e)
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.particles.len()
+    }
+
+    /// True when no particle is left.
+    pub fn is_empty(&self) -> bool {
+        self.particles.is_empty()
+    }
+
+    /// Number of neighbour-list entries (twice the pairs within cutoff + skin).
+    pub fn neighbor_entries(&self) -> usize {
+        self.list.entries()
+    }
+
+    /// Advances one time step.
+    pub fn step(&mut self) -> Result<(), DemError> {
+        let dt = self.config.law.dt;
+        let d2 = initial_integrate(&mut self.particles, dt, &self.list.pos_at_build);
+        if self.list.needs_rebuild(d2) {
+            self.rebuild(None)?;
+        }
+        self.step += 1;
+        // From the step count, not a running sum, so that time does not drift.
+        self.time = self.step as f64 * dt;
+        self.compute_forces(true)?;
+        final_integrate(&mut self.particles, dt);
+        Ok(())
+    }
+
+    /// Advances `n` steps.
+    pub fn run(&mut self, n: u64) -> Result<(), DemError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    fn rebuild(&mut self, old: Option<NeighborList>) -> Result<(), DemError> {
+        let old = old.unwrap_or_else(|| std::mem::take(&mut self.list));
+        self.list = NeighborList::build(
+            &mut self.particles,
+            &self.config.domain,
+            self.config.skin,
+            self.config.law.needs_history(),
+            Some(&old),
+            self.step,
+        )?;
+        self.rebuilds += 1;
+        Ok(())
+    }
+
+    /// Removes the particles for which `remove(index)` is true, keeping the history of the
+    /// others; returns the removed ids.
+    pub fn delete_where(
+        &mut self,
+        remove: impl Fn(&Particles, usize) -> bool,
+    ) -> Result<Vec<u64>, DemError> {
+        let keep: Vec<bool> = (0..self.len())
+            .map(|i| !remove(&self.particles, i))
+            .collect();
+        let removed: Vec<u64> = (0..self.len())
+            .filter(|&i| !keep[i])
+            .map(|i| self.particles.id[i])
+            .collect();
+        if removed.is_empty() {
+            return Ok(removed);
+        }
+        let old = self.list.retain(&keep);
+        self.particles.retain(&keep);
+        self.rebuild(Some(old))?;
+        Ok(removed)
+    }
+
+    /// Switches wall `index` on or off (the orifice plate).
+    pub fn set_wall_enabled(&mut self, index: usize, enabled: bool) {
+        self.config.walls[index].enabled = enabled;
+    }
+
+    /// Evaluates all forces and torques; `update` advances the pair history.
+    fn compute_forces(&mut self, update: bool) -> Result<(), DemError> {
+        const BLOCK: usize = 64;
+        let n = self.len();
+        let p = &mut self.particles;
+        let list = &mut self.list;
+        let cfg = &self.config;
+        let law = cfg.law;
+        let period = cfg.domain.periods();
+        let (pos, vel, omega, radius, mass, ids) =
+            (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass, &p.id);
+        let (offsets, neigh) = (&list.offsets, &list.neigh);
+        let with_history = !list.history.is_empty();
+        // One history slice per block, so each block owns its particles' entries.
+        let nblocks = n.div_ceil(BLOCK);
+        let mut hist_blocks: Vec<&mut [[f64; 3]]> = Vec::with_capacity(nblocks);
+        let mut rest: &mut [[f64; 3]] = &mut list.history;
+        for b in 0..nblocks {
+            let len = if with_history {
+                offsets[((b + 1) * BLOCK).min(n)] - offsets[b * BLOCK]
+            } else {
+                0
+            };
+            let (h, r) = std::mem::take(&mut rest).split_at_mut(len);
+            hist_blocks.push(h);
+            rest = r;
+        }
+        let worst = p
+            .force
+            .par_chunks_mut(BLOCK)
+            .zip(p.torque.par_chunks_mut(BLOCK))
+            .zip(hist_blocks.into_par_iter())
+            .enumerate()
+            .map(|(b, ((f_out, t_out), hist))| {
+                let mut worst: Worst = (0.0, 0, 0);
+                let base_i = b * BLOCK;
+                let base_k = offsets[base_i];
+                for (local, (f_slot, t_slot)) in f_out.iter_mut().zip(t_out.iter_mut()).enumerate()
+                {
+                    let i = base_i + local;
+                    let (xi, vi, wi, ri, mi) = (pos[i], vel[i], omega[i], radius[i], mass[i]);
+                    let mut f = [0.0; 3];
+                    let mut t = [0.0; 3];
+                    for k in offsets[i]..offsets[i + 1] {
+                        let j = neigh[k] as usize;
+                        let xj = pos[j];
+                        let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+                        Domain::min_image(&period, &mut del);
+                        let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+                        let rj = radius[j];
+                        let radsum = ri + rj;
+                        if rsq >= radsum * radsum {
+                            if with_history {
+                                hist[k - base_k] = [0.0; 3];
+                            }
+                            continue;
+                        }
+                        let frac = (radsum - rsq.sqrt()) / ri.min(rj);
+                        if frac > worst.0 {
+                            worst = worse(worst, (frac, ids[i], ids[j] as i64));
+                        }
+                        let mj = mass[j];
+                        let meff = mi * mj / (mi + mj);
+                        let vj = vel[j];
+                        let vr = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
+                        let shear = if with_history {
+                            Some(&mut hist[k - base_k])
+                        } else {
+                            None
+                        };
+                        let pf = law.force(del, rsq, ri, rj, vr, wi, omega[j], meff, shear, update);
+                        for d in 0..3 {
+                            f[d] += pf.normal[d] + pf.tangential[d];
+                            t[d] -= ri * pf.torque_lever[d];
+                        }
+                    }
+                    for (w_idx, w) in cfg.walls.iter().enumerate() {
+                        if let Some((fw, overlap)) = w.force(xi, vi, ri, mi) {
+                            for d in 0..3 {
+                                f[d] += fw[d];
+                            }
+                            let frac = overlap / ri;
+                            if frac > worst.0 {
+                                worst = worse(worst, (frac, ids[i], -(w_idx as i64) - 1));
+                            }
+                        }
+                    }
+                    let fb = cfg.body.force(mi, xi);
+                    for d in 0..3 {
+                        f[d] += fb[d];
+                    }
+                    *f_slot = f;
+                    *t_slot = t;
+                }
+                worst
+            })
+            .reduce(|| (0.0, 0, 0), worse);
+        if worst.0 > MAX_OVERLAP_FRACTION {
+            return Err(DemError::Overlap {
+                step: self.step,
+                id_i: worst.1,
+                partner: if worst.2 < 0 {
+                    format!("wall {}", -worst.2 - 1)
+                } else {
+                    format!("particle {}", worst.2)
+                },
+                fraction: worst.0,
+                limit: MAX_OVERLAP_FRACTION,
+            });
+        }
+        Ok(())
+    }
+
+    /// The touching pairs now, each once, with normal and tangential force on the first
+    /// particle, as `compute pair/local` reports them (the history is read, not advanced).
+    pub fn contacts(&self) -> Vec<ContactRecord> {
+        let p = &self.particles;
+        let list = &self.list;
+        let law = self.config.law;
+        let period = self.config.domain.periods();
+        let with_history = !list.history.is_empty();
+        let mut out = Vec::new();
+        for i in 0..p.len() {
+            for k in list.offsets[i]..list.offsets[i + 1] {
+                let j = list.neigh[k] as usize;
+                if j < i {
+                    continue;
+                }
+                let mut del: [f64; 3] = std::array::from_fn(|d| p.pos[i][d] - p.pos[j][d]);
+                Domain::min_image(&period, &mut del);
+                let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+                let radsum = p.radius[i] + p.radius[j];
+                if rsq >= radsum * radsum {
+                    continue;
+                }
+                let vr = [
+                    p.vel[i][0] - p.vel[j][0],
+                    p.vel[i][1] - p.vel[j][1],
+                    p.vel[i][2] - p.vel[j][2],
+                ];
+                let meff = p.mass[i] * p.mass[j] / (p.mass[i] + p.mass[j]);
+                let mut h = if with_history {
+                    list.history[k]
+                } else {
+                    [0.0; 3]
+                };
+                let shear = if with_history { Some(&mut h) } else { None };
+                let pf = law.force(
+                    del,
+                    rsq,
+                    p.radius[i],
+                    p.radius[j],
+                    vr,
+                    p.omega[i],
+                    p.omega[j],
+                    meff,
+                    shear,
+                    false,
+                );
+                out.push(ContactRecord {
+                    id_i: p.id[i],
+                    id_j: p.id[j],
+                    dist: rsq.sqrt(),
+                    branch: del,
+                    normal: pf.normal,
+                    tangential: pf.tangential,
+                });
+            }
+        }
+        out
+    }
+
+    /// The particles now as a frame sorted by id (columns of the deck's `dump custom`:
+    /// radius, mass, x, v, and omega in `extra` as `omegax`, `omegay`, `omegaz`).
+    pub fn particle_frame(&self) -> ParticleFrame {
+        let p = &self.particles;
+        let mut order: Vec<usize> = (0..p.len()).collect();
+        order.sort_by_key(|&i| p.id[i]);
+        let d = &self.config.domain;
+        let flag = |k: usize| {
+            if d.periodic[k] {
+                "pp".to_string()
+            } else {
+                "ff".to_string()
+            }
+        };
+        let mut frame = ParticleFrame {
+            timestep: self.step,
+            time: Some(self.time),
+            sim_box: SimBox {
+                lo: d.lo,
+                hi: d.hi,
+                tilt: None,
+                boundary: [flag(0), flag(1), flag(2)],
+            },
+            id: order.iter().map(|&i| p.id[i]).collect(),
+            atom_type: Some(vec![1; p.len()]),
+            radius: Some(order.iter().map(|&i| p.radius[i]).collect()),
+            mass: Some(order.iter().map(|&i| p.mass[i]).collect()),
+            pos: order.iter().map(|&i| p.pos[i]).collect(),
+            vel: Some(order.iter().map(|&i| p.vel[i]).collect()),
+            extra: Default::default(),
+        };
+        for (k, name) in ["omegax", "omegay", "omegaz"].iter().enumerate() {
+            frame.extra.insert(
+                name.to_string(),
+                order.iter().map(|&i| p.omega[i][k]).collect(),
+            );
+        }
+        frame
+    }
+}
+
+/// Half period (s) of a damped oscillator, infinite when overdamped.
+fn half_period(k: f64, gamma: f64, m: f64) -> f64 {
+    let w2 = k / m - 0.25 * gamma * gamma;
+    if w2 > 0.0 {
+        std::f64::consts::PI / w2.sqrt()
+    } else {
+        f64::INFINITY
+    }
+}

@@ -1,0 +1,36 @@
+//! The native discrete-element engine (paper Sec. III): the same contact physics as the LAMMPS
+//! decks (`pair_style gran/hooke/history`, `fix wall/gran` with `hooke`, `fix nve/sphere`),
+//! radial gravity toward the apex, periodic y, and the whole wedge protocol.
+//!
+//! One file per stage: [`state`] (particle arrays), [`neighbor`] (cell lists + Verlet skin),
+//! [`contact`] (the pair law), [`walls`] (frictionless plane walls), [`body_force`] (gravity),
+//! [`integrator`] (velocity Verlet for spheres), [`engine`] (one time step, threads),
+//! [`wedge`] (the Sec. III protocol driver), [`output`] (frames, dumps, N(t)).
+//!
+//! Threads: the pair forces on particle i are summed over i's own full neighbour list in a
+//! fixed order, so the trajectory is bitwise identical for any thread count
+//! (`tests/dem_determinism.rs`). Each pair is therefore evaluated twice, once from each side;
+//! the two copies of its tangential history evolve as exact negatives of each other.
+//!
+//! Units: CGS (cm, g, s, dyn).
+
+pub mod body_force;
+pub mod contact;
+pub mod engine;
+pub mod error;
+pub mod integrator;
+pub mod neighbor;
+pub mod output;
+pub mod state;
+pub mod walls;
+pub mod wedge;
+
+pub use body_force::BodyForce;
+pub use contact::{ContactRecord, PairLaw};
+pub use engine::{Engine, EngineConfig, MAX_OVERLAP_FRACTION, MIN_STEPS_PER_COLLISION};
+pub use error::DemError;
+pub use neighbor::Domain;
+pub use output::{DumpSink, FrameSink, MemorySink, NullSink};
+pub use state::Particles;
+pub use walls::PlaneWall;
+pub use wedge::{Phase, Progress, WedgeRun, WedgeSummary};

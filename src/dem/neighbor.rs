@@ -1,0 +1,403 @@
+//! Neighbour search: a cell grid (cell size = largest diameter + skin, so +-10 %
+//! polydispersity costs nothing extra) builds a Verlet list of every pair closer than
+//! `R_i + R_j + skin`; the list is reused until some particle has moved more than skin / 2
+//! since the build. Each rebuild also sorts the particles by cell (memory locality) and carries
+//! the tangential history of touching pairs over to the new list, keyed by particle ids.
+//!
+//! The list is full (pair i-j is stored under i and under j) and each particle's entries are in
+//! a fixed order (cell order, then index), so force sums do not depend on the thread count.
+
+use rayon::prelude::*;
+
+use super::error::DemError;
+use super::state::Particles;
+
+/// The simulation box: bounds (cm) and which axes are periodic. A non-periodic axis only sets
+/// the cell grid; particles beyond it are clamped into the edge cells, particles far beyond it
+/// (more than [`Domain::ESCAPE_MARGIN`] box lengths) are reported as escaped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Domain {
+    /// Lower corner (cm).
+    pub lo: [f64; 3],
+    /// Upper corner (cm).
+    pub hi: [f64; 3],
+    /// Periodic axes.
+    pub periodic: [bool; 3],
+}
+
+impl Domain {
+    /// How far (in box lengths) outside a non-periodic bound a particle may be before it counts
+    /// as escaped.
+    pub const ESCAPE_MARGIN: f64 = 1.0;
+
+    /// Period of each axis (cm), 0 for a non-periodic axis.
+    pub fn periods(&self) -> [f64; 3] {
+        std::array::from_fn(|k| {
+            if self.periodic[k] {
+                self.hi[k] - self.lo[k]
+            } else {
+                0.0
+            }
+        })
+    }
+
+    /// Applies the minimum-image convention to a separation vector.
+    #[inline(always)]
+    pub fn min_image(period: &[f64; 3], d: &mut [f64; 3]) {
+        for k in 0..3 {
+            let l = period[k];
+            if l > 0.0 {
+                if d[k] > 0.5 * l {
+                    d[k] -= l;
+                } else if d[k] < -0.5 * l {
+                    d[k] += l;
+                }
+            }
+        }
+    }
+}
+
+/// A Verlet neighbour list in compressed-row form, with the pair history beside it.
+#[derive(Debug, Clone, Default)]
+pub struct NeighborList {
+    /// Entries of particle i are `offsets[i]..offsets[i + 1]`.
+    pub offsets: Vec<usize>,
+    /// Neighbour indices.
+    pub neigh: Vec<u32>,
+    /// Tangential shear displacement of each entry seen from its owner (cm); empty when the
+    /// contact law has no history.
+    pub history: Vec<[f64; 3]>,
+    /// Positions at the build, for the skin check.
+    pub pos_at_build: Vec<[f64; 3]>,
+    /// Verlet skin (cm).
+    pub skin: f64,
+}
+
+/// Touching pairs of the previous list: offsets per old particle, (partner id, shear).
+type Carried = (Vec<usize>, Vec<(u64, [f64; 3])>);
+/// One chunk of a new list: entry counts per particle, neighbours, history.
+type ChunkList = (Vec<usize>, Vec<u32>, Vec<[f64; 3]>);
+
+/// Per-axis cell layout.
+#[derive(Debug, Clone, Copy)]
+struct Axis {
+    lo: f64,
+    width: f64,
+    n: usize,
+    periodic: bool,
+}
+
+impl Axis {
+    #[inline]
+    fn cell(&self, x: f64) -> usize {
+        let c = ((x - self.lo) / self.width).floor();
+        if c <= 0.0 {
+            0
+        } else {
+            (c as usize).min(self.n - 1)
+        }
+    }
+
+    /// Neighbouring cell indices of `c`, each once (a periodic axis of one or two cells would
+    /// otherwise visit a cell twice).
+    fn around(&self, c: usize) -> ([usize; 3], usize) {
+        let mut out = [0; 3];
+        let mut len = 0;
+        for off in [-1i64, 0, 1] {
+            let mut k = c as i64 + off;
+            if self.periodic {
+                k = k.rem_euclid(self.n as i64);
+            } else if k < 0 || k >= self.n as i64 {
+                continue;
+            }
+            let k = k as usize;
+            if !out[..len].contains(&k) {
+                out[len] = k;
+                len += 1;
+            }
+        }
+        (out, len)
+    }
+}
+
+impl NeighborList {
+    /// True once some particle has moved more than half the skin since the build.
+    pub fn needs_rebuild(&self, max_disp_sq: f64) -> bool {
+        max_disp_sq > 0.25 * self.skin * self.skin
+    }
+
+    /// Number of list entries (twice the number of pairs).
+    pub fn entries(&self) -> usize {
+        self.neigh.len()
+    }
+
+    /// The list restricted to the particles with `keep[i]` true, re-indexed as
+    /// [`Particles::retain`] re-indexes them (used to carry history through deletions).
+    pub fn retain(&self, keep: &[bool]) -> Self {
+        let mut new_index = vec![u32::MAX; keep.len()];
+        let mut next = 0u32;
+        for (i, &k) in keep.iter().enumerate() {
+            if k {
+                new_index[i] = next;
+                next += 1;
+            }
+        }
+        let mut out = Self {
+            skin: self.skin,
+            ..Default::default()
+        };
+        out.offsets.push(0);
+        for (i, &k) in keep.iter().enumerate() {
+            if !k {
+                continue;
+            }
+            for e in self.offsets[i]..self.offsets[i + 1] {
+                let j = new_index[self.neigh[e] as usize];
+                if j != u32::MAX {
+                    out.neigh.push(j);
+                    if !self.history.is_empty() {
+                        out.history.push(self.history[e]);
+                    }
+                }
+            }
+            out.offsets.push(out.neigh.len());
+            out.pos_at_build.push(self.pos_at_build[i]);
+        }
+        out
+    }
+
+    /// Wraps periodic coordinates, sorts `p` by cell and builds the list. `old` is the list of
+    /// `p` in its current order; the history of its touching pairs is carried over.
+    pub fn build(
+        p: &mut Particles,
+        domain: &Domain,
+        skin: f64,
+        with_history: bool,
+        old: Option<&NeighborList>,
+        step: u64,
+    ) -> Result<Self, DemError> {
+        let n = p.len();
+        let period = domain.periods();
+        for i in 0..n {
+            let x = &mut p.pos[i];
+            for k in 0..3 {
+                let len = domain.hi[k] - domain.lo[k];
+                if !x[k].is_finite()
+                    || (!domain.periodic[k]
+                        && (x[k] < domain.lo[k] - Domain::ESCAPE_MARGIN * len
+                            || x[k] > domain.hi[k] + Domain::ESCAPE_MARGIN * len))
+                {
+                    return Err(DemError::Escaped {
+                        step,
+                        id: p.id[i],
+                        pos: *x,
+                    });
+                }
+                if period[k] > 0.0 {
+                    x[k] = domain.lo[k] + (x[k] - domain.lo[k]).rem_euclid(period[k]);
+                }
+            }
+        }
+        let cut_cell = 2.0 * p.max_radius() + skin;
+        let axes: [Axis; 3] = std::array::from_fn(|k| {
+            let len = domain.hi[k] - domain.lo[k];
+            let ncell = ((len / cut_cell).floor() as usize).clamp(1, 1 << 20);
+            Axis {
+                lo: domain.lo[k],
+                width: len / ncell as f64,
+                n: ncell,
+                periodic: domain.periodic[k],
+            }
+        });
+        for (k, &l) in period.iter().enumerate() {
+            if l > 0.0 && l < 2.0 * cut_cell {
+                return Err(DemError::Invalid(format!(
+                    "periodic length {l} cm along axis {k} is below twice the neighbour cutoff \
+                     {cut_cell} cm (largest diameter + skin): the minimum image is ambiguous"
+                )));
+            }
+        }
+        let ncells = axes[0].n * axes[1].n * axes[2].n;
+        let cell_of = |x: &[f64; 3]| -> usize {
+            (axes[0].cell(x[0]) * axes[1].n + axes[1].cell(x[1])) * axes[2].n + axes[2].cell(x[2])
+        };
+        // Stable counting sort by cell: deterministic order.
+        let cells: Vec<usize> = p.pos.iter().map(cell_of).collect();
+        let mut start = vec![0usize; ncells + 1];
+        for &c in &cells {
+            start[c + 1] += 1;
+        }
+        for c in 0..ncells {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0usize; n];
+        for (i, &c) in cells.iter().enumerate() {
+            order[fill[c]] = i;
+            fill[c] += 1;
+        }
+        // Touching pairs of the old list by partner id, before the reorder.
+        let carried: Option<Carried> = match old {
+            Some(o) if with_history && !o.history.is_empty() && o.offsets.len() == n + 1 => {
+                let mut off = Vec::with_capacity(n + 1);
+                let mut items = Vec::new();
+                off.push(0);
+                for a in 0..n {
+                    for k in o.offsets[a]..o.offsets[a + 1] {
+                        let h = o.history[k];
+                        if h != [0.0; 3] {
+                            items.push((p.id[o.neigh[k] as usize], h));
+                        }
+                    }
+                    off.push(items.len());
+                }
+                Some((off, items))
+            }
+            _ => None,
+        };
+        p.permute(&order);
+
+        let pos = &p.pos;
+        let radius = &p.radius;
+        let ids = &p.id;
+        let chunk = 256;
+        let parts: Vec<ChunkList> = (0..n.div_ceil(chunk))
+            .into_par_iter()
+            .map(|b| {
+                let range = b * chunk..((b + 1) * chunk).min(n);
+                let mut counts = Vec::with_capacity(range.len());
+                let mut neigh = Vec::new();
+                let mut hist = Vec::new();
+                for i in range {
+                    let before = neigh.len();
+                    let xi = pos[i];
+                    let ri = radius[i];
+                    let (ax, nx) = axes[0].around(axes[0].cell(xi[0]));
+                    let (ay, ny) = axes[1].around(axes[1].cell(xi[1]));
+                    let (az, nz) = axes[2].around(axes[2].cell(xi[2]));
+                    for &cx in &ax[..nx] {
+                        for &cy in &ay[..ny] {
+                            for &cz in &az[..nz] {
+                                let c = (cx * axes[1].n + cy) * axes[2].n + cz;
+                                for j in start[c]..start[c + 1] {
+                                    if j == i {
+                                        continue;
+                                    }
+                                    let mut d =
+                                        [xi[0] - pos[j][0], xi[1] - pos[j][1], xi[2] - pos[j][2]];
+                                    Domain::min_image(&period, &mut d);
+                                    let cut = ri + radius[j] + skin;
+                                    if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
+                                        neigh.push(j as u32);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    if with_history {
+                        let old_items = carried.as_ref().map(|(off, items)| {
+                            let a = order[i];
+                            &items[off[a]..off[a + 1]]
+                        });
+                        for &j in &neigh[before..] {
+                            let h = old_items
+                                .and_then(|it| it.iter().find(|(id, _)| *id == ids[j as usize]))
+                                .map_or([0.0; 3], |(_, h)| *h);
+                            hist.push(h);
+                        }
+                    }
+                    counts.push(neigh.len() - before);
+                }
+                (counts, neigh, hist)
+            })
+            .collect();
+        let total: usize = parts.iter().map(|p| p.1.len()).sum();
+        let mut offsets = Vec::with_capacity(n + 1);
+        let mut neigh = Vec::with_capacity(total);
+        let mut history = Vec::with_capacity(if with_history { total } else { 0 });
+        offsets.push(0);
+        for (counts, nb, h) in parts {
+            for c in counts {
+                offsets.push(offsets.last().copied().unwrap_or(0) + c);
+            }
+            neigh.extend_from_slice(&nb);
+            history.extend_from_slice(&h);
+        }
+        Ok(Self {
+            offsets,
+            neigh,
+            history,
+            pos_at_build: p.pos.clone(),
+            skin,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn domain() -> Domain {
+        Domain {
+            lo: [0.0, 0.0, 0.0],
+            hi: [1.0, 0.5, 1.0],
+            periodic: [false, true, false],
+        }
+    }
+
+    #[test]
+    fn finds_exactly_the_pairs_within_cutoff_including_across_the_period() {
+        let mut p = Particles::default();
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for k in 0..400 {
+            let r = 0.045 + 0.01 * rnd();
+            p.push_sphere(k + 1, [rnd(), 0.5 * rnd(), rnd()], r, 2.5);
+        }
+        let d = domain();
+        let list = NeighborList::build(&mut p, &d, 0.02, false, None, 0).unwrap();
+        let period = d.periods();
+        for i in 0..p.len() {
+            let mut expect: Vec<u32> = (0..p.len())
+                .filter(|&j| {
+                    if j == i {
+                        return false;
+                    }
+                    let mut dd: [f64; 3] = std::array::from_fn(|k| p.pos[i][k] - p.pos[j][k]);
+                    Domain::min_image(&period, &mut dd);
+                    let cut = p.radius[i] + p.radius[j] + 0.02;
+                    dd.iter().map(|x| x * x).sum::<f64>() < cut * cut
+                })
+                .map(|j| j as u32)
+                .collect();
+            let mut got = list.neigh[list.offsets[i]..list.offsets[i + 1]].to_vec();
+            expect.sort();
+            got.sort();
+            assert_eq!(got, expect, "particle {i}");
+        }
+    }
+
+    #[test]
+    fn history_follows_ids_through_a_rebuild() {
+        let mut p = Particles::default();
+        p.push_sphere(7, [0.5, 0.1, 0.5], 0.05, 2.5);
+        p.push_sphere(3, [0.5, 0.1, 0.59], 0.05, 2.5);
+        p.push_sphere(9, [0.1, 0.3, 0.1], 0.05, 2.5);
+        let d = domain();
+        let mut list = NeighborList::build(&mut p, &d, 0.02, true, None, 0).unwrap();
+        let i7 = p.id.iter().position(|&i| i == 7).unwrap();
+        list.history[list.offsets[i7]] = [1.0, 2.0, 3.0];
+        for x in &mut p.pos {
+            x[1] += 0.4; // the pair moves across the period together; the contact stays
+        }
+        let new = NeighborList::build(&mut p, &d, 0.02, true, Some(&list), 1).unwrap();
+        let i7 = p.id.iter().position(|&i| i == 7).unwrap();
+        assert!((p.pos[i7][1] - 0.0).abs() < 1e-12, "{:?}", p.pos[i7]);
+        assert_eq!(new.history[new.offsets[i7]], [1.0, 2.0, 3.0]);
+    }
+}

@@ -1,0 +1,562 @@
+//! The wedge protocol of paper Sec. III on the native engine, phase for phase as
+//! `lammps_inputs/wedge.in` runs it: lattice fill (y spacing dividing L_y), settle; cut the
+//! top to the arc r = r2'; settle; open the orifice; start-up; flow collection until
+//! `collect_exit_particles` grains have left; close (after deleting the grains in the orifice);
+//! settle; static collection. Grains more than 2 d_p below the orifice are deleted every
+//! 1e-4 s, as the deck's `fix evaporate` does.
+//!
+//! The fill layout ([`WedgeLayout`]) uses the same formulas and constants as the deck's
+//! parameter renderer (`deck::wedge::WedgeParams`, lammps helper), so both engines start from
+//! statistically the same bed.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64;
+
+use super::body_force::BodyForce;
+use super::contact::PairLaw;
+use super::engine::{Engine, EngineConfig};
+use super::error::DemError;
+use super::neighbor::Domain;
+use super::output::{CountRecord, FrameSink, add_stress_columns};
+use super::state::Particles;
+use super::walls::PlaneWall;
+use crate::scene::HopperScene;
+
+/// Settled solid fraction assumed when sizing the lattice fill (as the deck).
+const PHI_SETTLED: f64 = 0.55;
+/// The settled bed top must clear the arc r = r2' by this many d_p.
+const FILL_MARGIN_DP: f64 = 2.0;
+/// Lattice spacing in x and z over the largest diameter.
+const LATTICE_OVER_DMAX: f64 = 1.1;
+/// Grains are deleted this many d_p below the orifice plane.
+const DELETE_BELOW_EXIT_DP: f64 = 2.0;
+/// Box bottom this many d_p below the orifice plane.
+const BOX_BELOW_EXIT_DP: f64 = 4.0;
+/// Verlet skin in d_p (the deck's `neighbor 0.2 d_p bin`).
+const SKIN_DP: f64 = 0.2;
+/// Interval between deletions below the exit (s; the deck's `n_delete`).
+const DELETE_EVERY_S: f64 = 1e-4;
+
+/// Protocol phase, numbered as the deck's `v_phase`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Phase {
+    /// 0: settling of the lattice fill, orifice closed.
+    FillSettle = 0,
+    /// 1: settling after the arc cut.
+    CutSettle = 1,
+    /// 2: orifice open, start-up.
+    Startup = 2,
+    /// 3: flow collection.
+    Flow = 3,
+    /// 4: orifice closed, settling.
+    ClosedSettle = 4,
+    /// 5: static collection.
+    Static = 5,
+}
+
+impl Phase {
+    /// Name used in dump file names (`flow`, `static`, ...).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::FillSettle => "fill",
+            Self::CutSettle => "cut",
+            Self::Startup => "startup",
+            Self::Flow => "flow",
+            Self::ClosedSettle => "closed",
+            Self::Static => "static",
+        }
+    }
+}
+
+/// Fill, box and phase lengths derived from a scene (CGS; steps from the protocol and dt).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WedgeLayout {
+    /// cos and sin of theta_w / 2.
+    pub cos_a: f64,
+    /// sin(theta_w / 2).
+    pub sin_a: f64,
+    /// Orifice plane z (cm).
+    pub z_exit: f64,
+    /// Arc cut radius r2' (cm).
+    pub r_cut: f64,
+    /// Lattice spacings (cm); `a[1]` divides L_y.
+    pub a: [f64; 3],
+    /// Jitter amplitude in x and z (cm).
+    pub jitter: f64,
+    /// Distance of the fill region from the walls and the plate (cm).
+    pub shrink: f64,
+    /// Lattice fill between these heights (cm).
+    pub z_fill: [f64; 2],
+    /// Deletion plane (cm).
+    pub z_delete: f64,
+    /// Box.
+    pub domain: Domain,
+    /// Steps of the phases: settle fill, settle cut, start-up, sample interval, settle closed,
+    /// static, count interval, deletion interval.
+    pub n_settle_fill: u64,
+    /// Steps after the cut.
+    pub n_settle_cut: u64,
+    /// Steps of start-up.
+    pub n_startup: u64,
+    /// Steps between samples.
+    pub n_sample: u64,
+    /// Upper bound on flow collection, in samples.
+    pub n_collect_chunks: u64,
+    /// Steps of settling after closing.
+    pub n_settle_closed: u64,
+    /// Steps of static collection.
+    pub n_static: u64,
+    /// Steps between N(t) records.
+    pub n_count: u64,
+    /// Steps between deletions.
+    pub n_delete: u64,
+}
+
+fn steps(seconds: f64, dt: f64) -> u64 {
+    ((seconds / dt).round() as u64).max(1)
+}
+
+impl WedgeLayout {
+    /// Derives the layout; refuses a slab thinner than a grain or a box reaching the apex.
+    pub fn from_scene(scene: &HopperScene) -> Result<Self, DemError> {
+        scene
+            .validate()
+            .map_err(|e| DemError::Invalid(e.to_string()))?;
+        let g = &scene.geometry;
+        let p = &scene.particles;
+        let pr = &scene.protocol;
+        let half = 0.5 * g.theta_w();
+        let (sin_a, cos_a, tan_a) = (half.sin(), half.cos(), half.tan());
+        let (_, d_max) = p.diameter_range();
+        let d_p = p.d_p;
+        let z_exit = g.exit_z();
+        let r_cut = scene.cut_radius();
+        let n_y = (g.l_y / (1.05 * d_max)).floor();
+        if n_y < 1.0 {
+            return Err(DemError::Invalid(format!(
+                "L_y = {} cm is thinner than one largest grain (1.05 d_max = {} cm)",
+                g.l_y,
+                1.05 * d_max
+            )));
+        }
+        let a_x = LATTICE_OVER_DMAX * d_max;
+        let a = [a_x, g.l_y / n_y, a_x];
+        let jitter = 0.4 * (a_x - d_max);
+        let shrink = 0.5 * d_max + jitter + 0.05 * d_p;
+        let z_fill_lo = z_exit + shrink;
+        let phi_lattice = p.mean_volume() / (a[0] * a[1] * a[2]);
+        let z_top = r_cut + FILL_MARGIN_DP * d_p;
+        let bed_area = tan_a * (z_top * z_top - z_exit * z_exit);
+        let b = 2.0 * shrink / cos_a;
+        let c =
+            tan_a * z_fill_lo * z_fill_lo - b * z_fill_lo + PHI_SETTLED / phi_lattice * bed_area;
+        let z_fill_hi = (b + (b * b + 4.0 * tan_a * c).sqrt()) / (2.0 * tan_a);
+        let z_hi = z_fill_hi + 2.0 * d_p;
+        let x_hi = z_hi * tan_a + d_max;
+        let z_lo = z_exit - BOX_BELOW_EXIT_DP * d_p;
+        if z_lo <= 0.0 {
+            return Err(DemError::Invalid(format!(
+                "the box bottom z = {z_lo} cm reaches the apex: the orifice plane z = {z_exit} cm is too close to it"
+            )));
+        }
+        let dt = scene.dt;
+        Ok(Self {
+            cos_a,
+            sin_a,
+            z_exit,
+            r_cut,
+            a,
+            jitter,
+            shrink,
+            z_fill: [z_fill_lo, z_fill_hi],
+            z_delete: z_exit - DELETE_BELOW_EXIT_DP * d_p,
+            domain: Domain {
+                lo: [-x_hi, 0.0, z_lo],
+                hi: [x_hi, g.l_y, z_hi],
+                periodic: [false, true, false],
+            },
+            n_settle_fill: steps(pr.settle_fill_s, dt),
+            n_settle_cut: steps(pr.settle_cut_s, dt),
+            n_startup: steps(pr.startup_s, dt),
+            n_sample: steps(pr.sample_every_s, dt),
+            n_collect_chunks: (pr.collect_max_s / pr.sample_every_s).ceil().max(1.0) as u64,
+            n_settle_closed: steps(pr.settle_closed_s, dt),
+            n_static: steps(pr.collect_static_s, dt),
+            n_count: steps(pr.count_every_s, dt),
+            n_delete: steps(DELETE_EVERY_S, dt),
+        })
+    }
+
+    /// The lattice fill: sites `((i + 1/2) a_x, (j + 1/2) a_y, (k + 1/2) a_z)` inside the
+    /// wedge shrunk by `shrink` and between the fill heights, jittered in x and z, diameters
+    /// uniform in the polydisperse range, ids from 1 in creation order.
+    pub fn fill(&self, scene: &HopperScene) -> Particles {
+        let mut rng = Pcg64::seed_from_u64(scene.seed);
+        let (d_min, d_max) = scene.particles.diameter_range();
+        let [ax, ay, az] = self.a;
+        let (off_x, off_z) = (self.shrink * self.cos_a, self.shrink * self.sin_a);
+        let inside = |x: f64, z: f64| {
+            (x - off_x) * self.cos_a + (z - off_z) * self.sin_a >= 0.0
+                && (x + off_x) * -self.cos_a + (z - off_z) * self.sin_a >= 0.0
+                && z >= self.z_fill[0]
+                && z <= self.z_fill[1]
+        };
+        let ny = (scene.geometry.l_y / ay).round() as i64;
+        let kmax = (self.z_fill[1] / az).ceil() as i64;
+        let imax = (self.domain.hi[0] / ax).ceil() as i64;
+        let mut sites = Vec::new();
+        for k in 0..=kmax {
+            for j in 0..ny {
+                for i in -imax..=imax {
+                    let (x, y, z) = (
+                        (i as f64 + 0.5) * ax,
+                        (j as f64 + 0.5) * ay,
+                        (k as f64 + 0.5) * az,
+                    );
+                    if inside(x, z) {
+                        sites.push([x, y, z]);
+                    }
+                }
+            }
+        }
+        let mut p = Particles::default();
+        for (n, s) in sites.into_iter().enumerate() {
+            let dx = self.jitter * (2.0 * rng.random::<f64>() - 1.0);
+            let dz = self.jitter * (2.0 * rng.random::<f64>() - 1.0);
+            let d = d_min + (d_max - d_min) * rng.random::<f64>();
+            p.push_sphere(
+                n as u64 + 1,
+                [s[0] + dx, s[1], s[2] + dz],
+                0.5 * d,
+                scene.particles.rho_p,
+            );
+        }
+        p
+    }
+}
+
+/// Index of the orifice plate among the walls.
+pub const PLATE: usize = 2;
+
+/// The engine set up for a scene: walls (left, right, plate), radial gravity, periodic y.
+pub fn engine_for(
+    scene: &HopperScene,
+    layout: &WedgeLayout,
+    particles: Particles,
+) -> Result<Engine, DemError> {
+    let walls = vec![
+        PlaneWall::new([0.0; 3], [layout.cos_a, 0.0, layout.sin_a], &scene.wall),
+        PlaneWall::new([0.0; 3], [-layout.cos_a, 0.0, layout.sin_a], &scene.wall),
+        PlaneWall::new([0.0, 0.0, layout.z_exit], [0.0, 0.0, 1.0], &scene.wall),
+    ];
+    let config = EngineConfig {
+        law: PairLaw::new(&scene.contact, scene.dt),
+        walls,
+        body: BodyForce::Radial { g: scene.g },
+        domain: layout.domain,
+        skin: SKIN_DP * scene.particles.d_p,
+    };
+    Engine::new(config, particles)
+}
+
+/// Progress of a run, for a progress bar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Current phase.
+    pub phase: Phase,
+    /// Steps so far.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Grains above the orifice.
+    pub n_hopper: usize,
+    /// Grains in the simulation.
+    pub n_all: usize,
+    /// Particle-steps per wall-clock second since the start.
+    pub particle_steps_per_s: f64,
+    /// Upper estimate of the total steps.
+    pub estimated_steps: u64,
+}
+
+/// What a run did.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct WedgeSummary {
+    /// Steps taken.
+    pub steps: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Grains created by the fill.
+    pub particles_filled: usize,
+    /// Grains after the arc cut.
+    pub particles_after_cut: usize,
+    /// Grains at the end.
+    pub particles_final: usize,
+    /// Grains that left during the flow collection.
+    pub exited_during_collection: u64,
+    /// Flow collection window (s).
+    pub flow_window_s: [f64; 2],
+    /// Mass that left during the collection divided by its duration (g/s).
+    pub mass_flow_rate: f64,
+    /// Frames sampled.
+    pub frames: usize,
+    /// Neighbour-list builds.
+    pub rebuilds: u64,
+    /// Particle-steps.
+    pub particle_steps: f64,
+    /// Wall-clock time (s).
+    pub wall_seconds: f64,
+    /// True when stopped by the caller (Ctrl-C) before the end.
+    pub interrupted: bool,
+}
+
+/// A wedge run in progress.
+pub struct WedgeRun<'a> {
+    /// The scene.
+    pub scene: HopperScene,
+    /// Its layout.
+    pub layout: WedgeLayout,
+    /// The engine.
+    pub engine: Engine,
+    sink: &'a mut dyn FrameSink,
+    stop: &'a AtomicBool,
+    progress: &'a mut dyn FnMut(&Progress),
+    phase: Phase,
+    started: Instant,
+    particle_steps: f64,
+    exited_mass: f64,
+    exited: u64,
+    frames: usize,
+    interrupted: bool,
+}
+
+impl<'a> WedgeRun<'a> {
+    /// Fills the wedge and builds the engine.
+    pub fn new(
+        scene: &HopperScene,
+        sink: &'a mut dyn FrameSink,
+        stop: &'a AtomicBool,
+        progress: &'a mut dyn FnMut(&Progress),
+    ) -> Result<Self, DemError> {
+        let layout = WedgeLayout::from_scene(scene)?;
+        let particles = layout.fill(scene);
+        let engine = engine_for(scene, &layout, particles)?;
+        Ok(Self {
+            scene: scene.clone(),
+            layout,
+            engine,
+            sink,
+            stop,
+            progress,
+            phase: Phase::FillSettle,
+            started: Instant::now(),
+            particle_steps: 0.0,
+            exited_mass: 0.0,
+            exited: 0,
+            frames: 0,
+            interrupted: false,
+        })
+    }
+
+    /// Grains above the orifice plane.
+    pub fn n_hopper(&self) -> usize {
+        let z = self.layout.z_exit;
+        self.engine
+            .particles
+            .pos
+            .iter()
+            .filter(|x| x[2] >= z)
+            .count()
+    }
+
+    fn estimated_steps(&self) -> u64 {
+        let l = &self.layout;
+        l.n_settle_fill
+            + l.n_settle_cut
+            + l.n_startup
+            + l.n_collect_chunks * l.n_sample
+            + l.n_settle_closed
+            + l.n_static
+    }
+
+    fn report(&mut self) {
+        let pr = Progress {
+            phase: self.phase,
+            step: self.engine.step,
+            time: self.engine.time,
+            n_hopper: self.n_hopper(),
+            n_all: self.engine.len(),
+            particle_steps_per_s: self.particle_steps
+                / self.started.elapsed().as_secs_f64().max(1e-9),
+            estimated_steps: self.estimated_steps(),
+        };
+        (self.progress)(&pr);
+    }
+
+    /// Runs `n` steps of the current phase with deletion below the exit and N(t) records;
+    /// false when interrupted.
+    fn advance(&mut self, n: u64) -> Result<bool, DemError> {
+        for _ in 0..n {
+            if self.stop.load(Ordering::Relaxed) {
+                self.interrupted = true;
+                return Ok(false);
+            }
+            self.particle_steps += self.engine.len() as f64;
+            self.engine.step()?;
+            let step = self.engine.step;
+            if step % self.layout.n_delete == 0 {
+                let z_del = self.layout.z_delete;
+                let mass: f64 = (0..self.engine.len())
+                    .filter(|&i| self.engine.particles.pos[i][2] < z_del)
+                    .map(|i| self.engine.particles.mass[i])
+                    .sum();
+                let gone = self.engine.delete_where(|p, i| p.pos[i][2] < z_del)?;
+                if self.phase == Phase::Flow {
+                    self.exited += gone.len() as u64;
+                    self.exited_mass += mass;
+                }
+            }
+            if step % self.layout.n_count == 0 {
+                let rec = CountRecord {
+                    step,
+                    time: self.engine.time,
+                    n_all: self.engine.len(),
+                    n_hopper: self.n_hopper(),
+                    phase: self.phase,
+                };
+                self.sink.count(&rec)?;
+            }
+            if step % 1000 == 0 {
+                self.report();
+            }
+        }
+        Ok(true)
+    }
+
+    fn sample(&mut self) -> Result<(), DemError> {
+        let contacts = self.engine.contacts();
+        let mut frame = self.engine.particle_frame();
+        add_stress_columns(&mut frame, &contacts);
+        self.sink.frame(self.phase, &frame, &contacts)?;
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Runs the whole protocol.
+    pub fn run(mut self) -> Result<WedgeSummary, DemError> {
+        let result = self.run_phases();
+        self.sink.finish()?;
+        result
+    }
+
+    fn run_phases(&mut self) -> Result<WedgeSummary, DemError> {
+        let filled = self.engine.len();
+        let l = self.layout.clone();
+        let mut summary = WedgeSummary {
+            steps: 0,
+            time: 0.0,
+            particles_filled: filled,
+            particles_after_cut: 0,
+            particles_final: 0,
+            exited_during_collection: 0,
+            flow_window_s: [0.0; 2],
+            mass_flow_rate: 0.0,
+            frames: 0,
+            rebuilds: 0,
+            particle_steps: 0.0,
+            wall_seconds: 0.0,
+            interrupted: false,
+        };
+        let done = 'protocol: {
+            self.phase = Phase::FillSettle;
+            if !self.advance(l.n_settle_fill)? {
+                break 'protocol false;
+            }
+            let z_top = self
+                .engine
+                .particles
+                .pos
+                .iter()
+                .map(|x| x[2])
+                .fold(f64::MIN, f64::max);
+            if z_top < l.r_cut {
+                return Err(DemError::Invalid(format!(
+                    "settled bed top z = {z_top} cm is below the cut radius r2' = {} cm: the fill is too low",
+                    l.r_cut
+                )));
+            }
+            let r_cut = l.r_cut;
+            self.engine
+                .delete_where(|p, i| p.pos[i][0].hypot(p.pos[i][2]) > r_cut)?;
+            summary.particles_after_cut = self.engine.len();
+            self.phase = Phase::CutSettle;
+            if !self.advance(l.n_settle_cut)? {
+                break 'protocol false;
+            }
+            self.engine.set_wall_enabled(PLATE, false);
+            self.phase = Phase::Startup;
+            if !self.advance(l.n_startup)? {
+                break 'protocol false;
+            }
+            self.phase = Phase::Flow;
+            let n_start = self.n_hopper();
+            let target = n_start.saturating_sub(l.n_exit_target(&self.scene));
+            let (t0, exited0, mass0) = (self.engine.time, self.exited, self.exited_mass);
+            self.sample()?;
+            for _ in 0..l.n_collect_chunks {
+                if !self.advance(l.n_sample)? {
+                    break 'protocol false;
+                }
+                self.sample()?;
+                if self.n_hopper() <= target {
+                    break;
+                }
+            }
+            let t1 = self.engine.time;
+            summary.flow_window_s = [t0, t1];
+            summary.exited_during_collection = self.exited - exited0;
+            summary.mass_flow_rate = (self.exited_mass - mass0) / (t1 - t0);
+            let z_close = l.z_exit + self.scene.particles.diameter_range().1 * 0.5;
+            self.engine.delete_where(|p, i| p.pos[i][2] < z_close)?;
+            self.engine.set_wall_enabled(PLATE, true);
+            self.phase = Phase::ClosedSettle;
+            if !self.advance(l.n_settle_closed)? {
+                break 'protocol false;
+            }
+            self.phase = Phase::Static;
+            self.sample()?;
+            let mut left = l.n_static;
+            while left > 0 {
+                let chunk = left.min(l.n_sample);
+                if !self.advance(chunk)? {
+                    break 'protocol false;
+                }
+                left -= chunk;
+                if chunk == l.n_sample {
+                    self.sample()?;
+                }
+            }
+            true
+        };
+        self.report();
+        summary.steps = self.engine.step;
+        summary.time = self.engine.time;
+        summary.particles_final = self.engine.len();
+        summary.frames = self.frames;
+        summary.rebuilds = self.engine.rebuilds;
+        summary.particle_steps = self.particle_steps;
+        summary.wall_seconds = self.started.elapsed().as_secs_f64();
+        summary.interrupted = !done;
+        Ok(summary)
+    }
+}
+
+impl WedgeLayout {
+    /// Grains that must leave during the flow collection (the scene's protocol).
+    pub fn n_exit_target(&self, scene: &HopperScene) -> usize {
+        scene.protocol.collect_exit_particles as usize
+    }
+}

@@ -1,0 +1,49 @@
+//! The native DEM gives bitwise the same trajectory for any thread count (pair forces are
+//! summed per particle over its own neighbour list, in a fixed order), and the same seed gives
+//! the same run.
+
+use hopper_fit::dem::Engine;
+use hopper_fit::dem::wedge::{WedgeLayout, engine_for};
+use hopper_fit::scene::{Scale, system};
+
+fn run(threads: usize, seed: u64, steps: u64) -> Engine {
+    let mut scene = system("S2").unwrap().at_scale(Scale::Tiny);
+    scene.seed = seed;
+    let layout = WedgeLayout::from_scene(&scene).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        // Thrown toward the apex at 60 cm/s, the lattice packs against the plate and the
+        // walls within a few ms: many contacts, history, rebuilds.
+        let mut p = layout.fill(&scene);
+        for (v, x) in p.vel.iter_mut().zip(&p.pos) {
+            let rho = x[0].hypot(x[2]);
+            *v = [-60.0 * x[0] / rho, 0.0, -60.0 * x[2] / rho];
+        }
+        let mut e = engine_for(&scene, &layout, p).unwrap();
+        e.run(steps).unwrap();
+        e
+    })
+}
+
+#[test]
+fn trajectory_is_bitwise_independent_of_the_thread_count() {
+    let steps = 5_000;
+    let a = run(1, 3, steps);
+    let b = run(2, 3, steps);
+    assert!(a.rebuilds > 1);
+    assert!(
+        a.contacts().len() > 20,
+        "the bed should be in contact: {} contacts",
+        a.contacts().len()
+    );
+    assert_eq!(a.particles, b.particles);
+    assert_eq!(a.rebuilds, b.rebuilds);
+    let d = run(2, 4, 10);
+    assert_ne!(
+        a.particles.radius, d.particles.radius,
+        "another seed, other diameters"
+    );
+}
