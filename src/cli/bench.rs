@@ -9,12 +9,12 @@ use super::bench_dem;
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
     /// Native DEM against LAMMPS on the same reduced wedge (particle-steps per second).
-    Dem(bench_dem::BenchDemArgs),
+    Dem(Box<bench_dem::BenchDemArgs>),
 }
 
 /// Runs a benchmark.
 pub fn run(c: BenchCommand) -> Result<()> {
     match c {
-        BenchCommand::Dem(a) => bench_dem::run(a),
+        BenchCommand::Dem(a) => bench_dem::run(*a),
     }
 }

@@ -74,7 +74,10 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
     let threads: Vec<usize> = a.threads.map_or(vec![1, 2], |t| vec![t]);
     let tmp;
     let workdir = match &a.workdir {
-        Some(w) => w.clone(),
+        Some(w) => {
+            std::fs::create_dir_all(w).with_context(|| format!("creating {}", w.display()))?;
+            w.clone()
+        }
         None => {
             tmp = tempdir()?;
             tmp.clone()
