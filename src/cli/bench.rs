@@ -1,13 +1,16 @@
-//! `hopper-fit bench ...`: speed comparisons run side by side on this machine.
+//! `hopper-fit bench ...`: speed-against-error benchmarks. Each variant lives in its own file.
 
 use anyhow::Result;
 use clap::Subcommand;
 
-use super::bench_dem;
+use super::{bench_dem, bench_reader};
 
-/// Benchmarks.
+/// Benchmark subcommands.
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
+    /// The `dump custom` reader: MB/s and frames/s on one thread and on all, on a generated
+    /// wedge-like dump; with --against-python, OVITO and MDAnalysis on the same file.
+    Reader(bench_reader::BenchReaderArgs),
     /// Native DEM against LAMMPS on the same reduced wedge (particle-steps per second).
     Dem(Box<bench_dem::BenchDemArgs>),
 }
@@ -15,6 +18,7 @@ pub enum BenchCommand {
 /// Runs a benchmark.
 pub fn run(c: BenchCommand) -> Result<()> {
     match c {
+        BenchCommand::Reader(a) => bench_reader::run(a),
         BenchCommand::Dem(a) => bench_dem::run(*a),
     }
 }

@@ -8,6 +8,8 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod bench_dem;
+mod bench_reader;
+mod inspect;
 mod scene_args;
 mod simulate;
 mod table2;
@@ -43,7 +45,9 @@ pub enum Command {
     /// Run a wedge scene on the native DEM (paper Sec. III protocol).
     #[command(after_help = CONVENTIONS)]
     Simulate(Box<simulate::SimulateArgs>),
-    /// Benchmarks (`bench dem`: native DEM against LAMMPS).
+    /// Summarise LAMMPS output files: kind, frames, first/last timestep, atoms, columns.
+    Inspect(inspect::InspectArgs),
+    /// Speed-against-error benchmarks.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
 }
@@ -55,6 +59,7 @@ pub fn main() -> ExitCode {
         Command::Theory(c) => theory::run(c),
         Command::Table2(a) => table2::run(a),
         Command::Simulate(a) => simulate::run(*a),
+        Command::Inspect(a) => inspect::run(a),
         Command::Bench(c) => bench::run(c),
     };
     match result {
