@@ -193,7 +193,9 @@ impl WedgeLayout {
 
     /// The lattice fill: sites `((i + 1/2) a_x, (j + 1/2) a_y, (k + 1/2) a_z)` inside the
     /// wedge shrunk by `shrink` and between the fill heights, jittered in x and z, diameters
-    /// uniform in the polydisperse range, ids from 1 in creation order.
+    /// uniform in the polydisperse range, ids from 1 in creation order, and random velocity
+    /// components uniform in +-sqrt(g d_p) (as the deck: without motion in y the lattice's
+    /// y planes, farther apart than a diameter, would settle as independent 2-D layers).
     pub fn fill(&self, scene: &HopperScene) -> Particles {
         let mut rng = Pcg64::seed_from_u64(scene.seed);
         let (d_min, d_max) = scene.particles.diameter_range();
@@ -223,17 +225,15 @@ impl WedgeLayout {
                 }
             }
         }
+        let v_fill = (scene.g * scene.particles.d_p).sqrt();
         let mut p = Particles::default();
         for (n, s) in sites.into_iter().enumerate() {
             let dx = self.jitter * (2.0 * rng.random::<f64>() - 1.0);
             let dz = self.jitter * (2.0 * rng.random::<f64>() - 1.0);
             let d = d_min + (d_max - d_min) * rng.random::<f64>();
-            p.push_sphere(
-                n as u64 + 1,
-                [s[0] + dx, s[1], s[2] + dz],
-                0.5 * d,
-                scene.particles.rho_p,
-            );
+            let v: [f64; 3] = std::array::from_fn(|_| v_fill * (2.0 * rng.random::<f64>() - 1.0));
+            let m = scene.particles.mass_of(d);
+            p.push(n as u64 + 1, [s[0] + dx, s[1], s[2] + dz], v, 0.5 * d, m);
         }
         p
     }
