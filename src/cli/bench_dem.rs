@@ -72,16 +72,12 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
     let layout = WedgeLayout::from_scene(&scene)?;
     let particles = layout.fill(&scene);
     let threads: Vec<usize> = a.threads.map_or(vec![1, 2], |t| vec![t]);
-    let tmp;
     let workdir = match &a.workdir {
         Some(w) => {
             std::fs::create_dir_all(w).with_context(|| format!("creating {}", w.display()))?;
             w.clone()
         }
-        None => {
-            tmp = tempdir()?;
-            tmp.clone()
-        }
+        None => tempdir()?,
     };
     let mut rows = Vec::new();
     for &t in &threads {
@@ -101,6 +97,10 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
             lammps_particle_steps_per_s: lammps,
             ratio: lammps.map(|l| native / l),
         });
+    }
+    if a.workdir.is_none() {
+        // Our own scratch folder: the data file and log are of no further use.
+        let _ = std::fs::remove_dir_all(&workdir);
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
