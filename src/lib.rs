@@ -14,6 +14,7 @@ pub mod analysis;
 pub mod cg;
 pub mod cli;
 pub mod deck;
+pub mod dem;
 pub mod fit;
 pub mod frame;
 pub mod io;

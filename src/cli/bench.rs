@@ -3,8 +3,8 @@
 use anyhow::Result;
 use clap::Subcommand;
 
-use super::bench_reader;
 use super::bench_theory;
+use super::{bench_dem, bench_reader};
 
 /// Benchmark subcommands.
 #[derive(Debug, Subcommand)]
@@ -15,6 +15,8 @@ pub enum BenchCommand {
     /// The theory solvers: Eq. 18 (Dopri5, Dop853) and Eq. 19 per tolerance, error against a
     /// tight reference, work and time per solve; time per Savage profile point.
     Theory(bench_theory::BenchTheoryArgs),
+    /// Native DEM against LAMMPS on the same reduced wedge (particle-steps per second).
+    Dem(Box<bench_dem::BenchDemArgs>),
 }
 
 /// Runs a benchmark.
@@ -22,5 +24,6 @@ pub fn run(c: BenchCommand) -> Result<()> {
     match c {
         BenchCommand::Reader(a) => bench_reader::run(a),
         BenchCommand::Theory(a) => bench_theory::run(a),
+        BenchCommand::Dem(a) => bench_dem::run(*a),
     }
 }

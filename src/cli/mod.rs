@@ -8,11 +8,13 @@ use clap::{Parser, Subcommand};
 
 mod analyze;
 mod bench;
+mod bench_dem;
 mod bench_reader;
 mod bench_theory;
 mod deck;
 mod inspect;
 mod scene_args;
+mod simulate;
 mod table2;
 mod theory;
 
@@ -56,6 +58,9 @@ pub enum Command {
     /// Table II: A_savage recomputed from the geometry (--savage-only), or assembled from runs.
     #[command(after_help = CONVENTIONS)]
     Table2(table2::Table2Args),
+    /// Run a wedge scene on the native DEM (paper Sec. III protocol).
+    #[command(after_help = CONVENTIONS)]
+    Simulate(Box<simulate::SimulateArgs>),
     /// Summarise LAMMPS output files: kind, frames, first/last timestep, atoms, columns.
     Inspect(inspect::InspectArgs),
     /// Speed-against-error benchmarks.
@@ -77,6 +82,7 @@ pub fn main() -> ExitCode {
         Some(Command::Inspect(a)) => inspect::run(a),
         Some(Command::Bench(c)) => bench::run(c),
         Some(Command::Deck(a)) => deck::run(*a),
+        Some(Command::Simulate(a)) => simulate::run(*a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
