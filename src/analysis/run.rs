@@ -157,7 +157,7 @@ fn frame_series(
     let columns = reader.columns().to_vec();
     let pb = bar(opts.progress, None, "scanning");
     let (mut t, mut n, mut m, mut steps) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mean_mass = scene.mean_mass();
+    let mean_mass = scene.particles.mean_mass();
     for frame in reader {
         match frame {
             Ok(f) => {
@@ -192,7 +192,7 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
     }
     let (count, count_source) = match &files.count {
         Some(p) => (
-            count_from_file(p, scene.dt, scene.mean_mass())?,
+            count_from_file(p, scene.dt, scene.particles.mean_mass())?,
             p.display().to_string(),
         ),
         None => (frames.clone(), "frames".to_string()),
