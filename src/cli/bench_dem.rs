@@ -5,6 +5,8 @@
 //! the physics of `lammps_inputs/wedge.in` (same pair style, walls, `fix addforce` gravity,
 //! `fix nve/sphere`, skin) started from a data file of the identical particles.
 //! Reports particle-steps per second on 1 and 2 cores (or `--threads N` only).
+//! `--from-dump FILE` starts both engines from a dumped state instead (e.g. the settled bed of
+//! a `simulate` run): the dense, contact-bound regime, where the ratio is smallest.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -42,6 +44,10 @@ pub struct BenchDemArgs {
     /// Scratch folder for the LAMMPS run (default: a temporary folder).
     #[arg(long)]
     pub workdir: Option<PathBuf>,
+    /// Start from the first frame of this `dump custom` file (e.g. a settled bed written by
+    /// `simulate`: dumps/static.*.particles.gz) instead of the lattice fill, orifice closed.
+    #[arg(long)]
+    pub from_dump: Option<PathBuf>,
 }
 
 /// One measured configuration.
@@ -70,7 +76,10 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
     }
     let scene = scene_args.resolve(None)?;
     let layout = WedgeLayout::from_scene(&scene)?;
-    let particles = layout.fill(&scene);
+    let particles = match &a.from_dump {
+        Some(path) => particles_from_dump(path)?,
+        None => layout.fill(&scene),
+    };
     let threads: Vec<usize> = a.threads.map_or(vec![1, 2], |t| vec![t]);
     let workdir = match &a.workdir {
         Some(w) => {
@@ -106,10 +115,13 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "{}: {} grains, {} steps of the fill settling",
+            "{}: {} grains, {} steps from {}, orifice closed",
             scene.name,
             particles.len(),
-            a.steps
+            a.steps,
+            a.from_dump
+                .as_ref()
+                .map_or("the lattice fill".to_string(), |d| d.display().to_string())
         );
         println!("cores  native (particle-steps/s)  LAMMPS (particle-steps/s)  ratio");
         for r in &rows {
@@ -124,6 +136,27 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The grains of the first frame of a dump with the deck's columns.
+fn particles_from_dump(path: &Path) -> Result<Particles> {
+    let frame = crate::io::DumpCustomReader::open(path)?
+        .next()
+        .with_context(|| format!("{}: no frame", path.display()))??;
+    let need = |what: &str| anyhow::anyhow!("{}: the dump has no `{what}` column", path.display());
+    let radius = frame.radius.as_ref().ok_or_else(|| need("radius"))?;
+    let mass = frame.mass.as_ref().ok_or_else(|| need("mass"))?;
+    let vel = frame.vel.as_ref().ok_or_else(|| need("vx"))?;
+    let omega: Vec<&Vec<f64>> = ["omegax", "omegay", "omegaz"]
+        .iter()
+        .map(|c| frame.extra.get(*c).ok_or_else(|| need(c)))
+        .collect::<Result<_>>()?;
+    let mut p = Particles::default();
+    for i in 0..frame.len() {
+        p.push(frame.id[i], frame.pos[i], vel[i], radius[i], mass[i]);
+        p.omega[i] = [omega[0][i], omega[1][i], omega[2][i]];
+    }
+    Ok(p)
 }
 
 fn tempdir() -> Result<PathBuf> {
@@ -249,6 +282,15 @@ fn data_file(layout: &WedgeLayout, p: &Particles) -> String {
             x[0],
             x[1],
             x[2]
+        );
+    }
+    let _ = writeln!(s, "\nVelocities\n");
+    for i in 0..p.len() {
+        let (v, w) = (p.vel[i], p.omega[i]);
+        let _ = writeln!(
+            s,
+            "{} {} {} {} {} {} {}",
+            p.id[i], v[0], v[1], v[2], w[0], w[1], w[2]
         );
     }
     s

@@ -100,7 +100,7 @@ impl PairLaw {
     ) -> PairForce {
         let r = rsq.sqrt();
         let rinv = 1.0 / r;
-        let rsqinv = 1.0 / rsq;
+        let rsqinv = rinv * rinv;
         let vnnr = vr[0] * del[0] + vr[1] * del[1] + vr[2] * del[2];
         let damp = meff * self.gamma_n * vnnr * rsqinv;
         let ccel = self.kn * (radi + radj - r) * rinv - damp;

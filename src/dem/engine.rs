@@ -252,8 +252,11 @@ impl Engine {
                             }
                             continue;
                         }
-                        let frac = (radsum - rsq.sqrt()) / ri.min(rj);
-                        if frac > worst.0 {
+                        // Only overlaps beyond the limit need their size (a sqrt and a division).
+                        let rmin = ri.min(rj);
+                        let deep = radsum - MAX_OVERLAP_FRACTION * rmin;
+                        if rsq < deep * deep {
+                            let frac = (radsum - rsq.sqrt()) / rmin;
                             worst = worse(worst, (frac, ids[i], ids[j] as i64));
                         }
                         let mj = mass[j];
