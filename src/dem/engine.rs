@@ -62,6 +62,10 @@ pub struct Engine {
     pub time: f64,
     /// Neighbour-list builds so far.
     pub rebuilds: u64,
+    /// Per-entry pair force on the owner (dyn), scratch of the force pass.
+    pair_force: Vec<[f64; 3]>,
+    /// Per-entry torque lever (dyn), scratch of the force pass.
+    pair_lever: Vec<[f64; 3]>,
 }
 
 impl Engine {
@@ -111,6 +115,8 @@ impl Engine {
             step: 0,
             time: 0.0,
             rebuilds: 1,
+            pair_force: Vec::new(),
+            pair_lever: Vec::new(),
         };
         e.compute_forces(false)?;
         Ok(e)
@@ -126,7 +132,7 @@ impl Engine {
         self.particles.is_empty()
     }
 
-    /// Number of neighbour-list entries (twice the pairs within cutoff + skin).
+    /// Number of neighbour-list entries (pairs within cutoff + skin).
     pub fn neighbor_entries(&self) -> usize {
         self.list.entries()
     }
@@ -196,6 +202,12 @@ impl Engine {
     }
 
     /// Evaluates all forces and torques; `update` advances the pair history.
+    ///
+    /// Two passes, each parallel over blocks of particles: (1) every pair of the half list is
+    /// evaluated once by its owner (the lower index), which keeps its share and stores the pair
+    /// force and torque lever; (2) every particle subtracts the stored forces of the pairs in
+    /// which it is the second partner (transposed list, ascending), then adds walls and
+    /// gravity. Each sum runs in a fixed order, whatever the thread count.
     fn compute_forces(&mut self, update: bool) -> Result<(), DemError> {
         const BLOCK: usize = 64;
         let n = self.len();
@@ -208,27 +220,40 @@ impl Engine {
             (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass, &p.id);
         let (offsets, neigh) = (&list.offsets, &list.neigh);
         let with_history = !list.history.is_empty();
-        // One history slice per block, so each block owns its particles' entries.
+        let entries = neigh.len();
+        self.pair_force.resize(entries, [0.0; 3]);
+        self.pair_lever.resize(entries, [0.0; 3]);
         let nblocks = n.div_ceil(BLOCK);
-        let mut hist_blocks: Vec<&mut [[f64; 3]]> = Vec::with_capacity(nblocks);
-        let mut rest: &mut [[f64; 3]] = &mut list.history;
-        for b in 0..nblocks {
-            let len = if with_history {
-                offsets[((b + 1) * BLOCK).min(n)] - offsets[b * BLOCK]
-            } else {
-                0
-            };
-            let (h, r) = std::mem::take(&mut rest).split_at_mut(len);
-            hist_blocks.push(h);
-            rest = r;
+        let block_len = |b: usize| offsets[((b + 1) * BLOCK).min(n)] - offsets[b * BLOCK];
+        let mut hist_blocks = Vec::with_capacity(nblocks);
+        let mut pf_blocks = Vec::with_capacity(nblocks);
+        let mut pl_blocks = Vec::with_capacity(nblocks);
+        {
+            let mut h_rest: &mut [[f64; 3]] = &mut list.history;
+            let mut f_rest: &mut [[f64; 3]] = &mut self.pair_force;
+            let mut l_rest: &mut [[f64; 3]] = &mut self.pair_lever;
+            for b in 0..nblocks {
+                let len = block_len(b);
+                let (h, r) =
+                    std::mem::take(&mut h_rest).split_at_mut(if with_history { len } else { 0 });
+                hist_blocks.push(h);
+                h_rest = r;
+                let (f, r) = std::mem::take(&mut f_rest).split_at_mut(len);
+                pf_blocks.push(f);
+                f_rest = r;
+                let (l, r) = std::mem::take(&mut l_rest).split_at_mut(len);
+                pl_blocks.push(l);
+                l_rest = r;
+            }
         }
-        let worst = p
+        let worst_pairs = p
             .force
             .par_chunks_mut(BLOCK)
             .zip(p.torque.par_chunks_mut(BLOCK))
             .zip(hist_blocks.into_par_iter())
+            .zip(pf_blocks.into_par_iter().zip(pl_blocks.into_par_iter()))
             .enumerate()
-            .map(|(b, ((f_out, t_out), hist))| {
+            .map(|(b, (((f_out, t_out), hist), (pf, pl)))| {
                 let mut worst: Worst = (0.0, 0, 0);
                 let base_i = b * BLOCK;
                 let base_k = offsets[base_i];
@@ -238,8 +263,10 @@ impl Engine {
                     let (xi, vi, wi, ri, mi) = (pos[i], vel[i], omega[i], radius[i], mass[i]);
                     let mut f = [0.0; 3];
                     let mut t = [0.0; 3];
-                    for k in offsets[i]..offsets[i + 1] {
-                        let j = neigh[k] as usize;
+                    let first = offsets[i] - base_k;
+                    for (e, &j) in neigh[offsets[i]..offsets[i + 1]].iter().enumerate() {
+                        let kl = first + e;
+                        let j = j as usize;
                         let xj = pos[j];
                         let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
                         Domain::min_image(&period, &mut del);
@@ -248,8 +275,10 @@ impl Engine {
                         let radsum = ri + rj;
                         if rsq >= radsum * radsum {
                             if with_history {
-                                hist[k - base_k] = [0.0; 3];
+                                hist[kl] = [0.0; 3];
                             }
+                            pf[kl] = [0.0; 3];
+                            pl[kl] = [0.0; 3];
                             continue;
                         }
                         // Only overlaps beyond the limit need their size (a sqrt and a division).
@@ -264,30 +293,22 @@ impl Engine {
                         let vj = vel[j];
                         let vr = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
                         let shear = if with_history {
-                            Some(&mut hist[k - base_k])
+                            Some(&mut hist[kl])
                         } else {
                             None
                         };
-                        let pf = law.force(del, rsq, ri, rj, vr, wi, omega[j], meff, shear, update);
+                        let c = law.force(del, rsq, ri, rj, vr, wi, omega[j], meff, shear, update);
+                        let fk = [
+                            c.normal[0] + c.tangential[0],
+                            c.normal[1] + c.tangential[1],
+                            c.normal[2] + c.tangential[2],
+                        ];
                         for d in 0..3 {
-                            f[d] += pf.normal[d] + pf.tangential[d];
-                            t[d] -= ri * pf.torque_lever[d];
+                            f[d] += fk[d];
+                            t[d] -= ri * c.torque_lever[d];
                         }
-                    }
-                    for (w_idx, w) in cfg.walls.iter().enumerate() {
-                        if let Some((fw, overlap)) = w.force(xi, vi, ri, mi) {
-                            for d in 0..3 {
-                                f[d] += fw[d];
-                            }
-                            let frac = overlap / ri;
-                            if frac > worst.0 {
-                                worst = worse(worst, (frac, ids[i], -(w_idx as i64) - 1));
-                            }
-                        }
-                    }
-                    let fb = cfg.body.force(mi, xi);
-                    for d in 0..3 {
-                        f[d] += fb[d];
+                        pf[kl] = fk;
+                        pl[kl] = c.torque_lever;
                     }
                     *f_slot = f;
                     *t_slot = t;
@@ -295,6 +316,45 @@ impl Engine {
                 worst
             })
             .reduce(|| (0.0, 0, 0), worse);
+        let (rev_offsets, rev_entry) = (&list.rev_offsets, &list.rev_entry);
+        let (pair_force, pair_lever) = (&self.pair_force, &self.pair_lever);
+        let worst_walls = p
+            .force
+            .par_chunks_mut(BLOCK)
+            .zip(p.torque.par_chunks_mut(BLOCK))
+            .enumerate()
+            .map(|(b, (f_out, t_out))| {
+                let mut worst: Worst = (0.0, 0, 0);
+                for (local, (f, t)) in f_out.iter_mut().zip(t_out.iter_mut()).enumerate() {
+                    let j = b * BLOCK + local;
+                    let (xj, vj, rj, mj) = (pos[j], vel[j], radius[j], mass[j]);
+                    for &k in &rev_entry[rev_offsets[j]..rev_offsets[j + 1]] {
+                        let (fk, lk) = (pair_force[k as usize], pair_lever[k as usize]);
+                        for d in 0..3 {
+                            f[d] -= fk[d];
+                            t[d] -= rj * lk[d];
+                        }
+                    }
+                    for (w_idx, w) in cfg.walls.iter().enumerate() {
+                        if let Some((fw, overlap)) = w.force(xj, vj, rj, mj) {
+                            for d in 0..3 {
+                                f[d] += fw[d];
+                            }
+                            let frac = overlap / rj;
+                            if frac > worst.0 {
+                                worst = worse(worst, (frac, ids[j], -(w_idx as i64) - 1));
+                            }
+                        }
+                    }
+                    let fb = cfg.body.force(mj, xj);
+                    for d in 0..3 {
+                        f[d] += fb[d];
+                    }
+                }
+                worst
+            })
+            .reduce(|| (0.0, 0, 0), worse);
+        let worst = worse(worst_pairs, worst_walls);
         if worst.0 > MAX_OVERLAP_FRACTION {
             return Err(DemError::Overlap {
                 step: self.step,
@@ -323,9 +383,6 @@ impl Engine {
         for i in 0..p.len() {
             for k in list.offsets[i]..list.offsets[i + 1] {
                 let j = list.neigh[k] as usize;
-                if j < i {
-                    continue;
-                }
                 let mut del: [f64; 3] = std::array::from_fn(|d| p.pos[i][d] - p.pos[j][d]);
                 Domain::min_image(&period, &mut del);
                 let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];

@@ -7,10 +7,10 @@
 //! [`integrator`] (velocity Verlet for spheres), [`engine`] (one time step, threads),
 //! [`wedge`] (the Sec. III protocol driver), [`output`] (frames, dumps, N(t)).
 //!
-//! Threads: the pair forces on particle i are summed over i's own full neighbour list in a
-//! fixed order, so the trajectory is bitwise identical for any thread count
-//! (`tests/dem_determinism.rs`). Each pair is therefore evaluated twice, once from each side;
-//! the two copies of its tangential history evolve as exact negatives of each other.
+//! Threads: each pair is evaluated once, by the particle of lower index, into a per-pair force
+//! buffer; every particle then sums its own pairs and subtracts the pairs in which it is the
+//! second partner, both in a fixed order, so the trajectory is bitwise identical for any
+//! thread count (`tests/dem_determinism.rs`).
 //!
 //! Units: CGS (cm, g, s, dyn).
 

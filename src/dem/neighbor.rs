@@ -4,8 +4,9 @@
 //! since the build. Each rebuild also sorts the particles by cell (memory locality) and carries
 //! the tangential history of touching pairs over to the new list, keyed by particle ids.
 //!
-//! The list is full (pair i-j is stored under i and under j) and each particle's entries are in
-//! a fixed order (cell order, then index), so force sums do not depend on the thread count.
+//! The list is a half list (pair i-j is stored once, under the lower index i) with its
+//! transpose (the entries in which a particle is the second partner), both in a fixed order
+//! (cell order, then index), so that force sums do not depend on the thread count.
 
 use rayon::prelude::*;
 
@@ -69,6 +70,11 @@ pub struct NeighborList {
     pub history: Vec<[f64; 3]>,
     /// Positions at the build, for the skin check.
     pub pos_at_build: Vec<[f64; 3]>,
+    /// Entries in which particle j is the second partner: `rev_entry[rev_offsets[j]..
+    /// rev_offsets[j + 1]]`, ascending.
+    pub rev_offsets: Vec<usize>,
+    /// Entry indices of the transpose.
+    pub rev_entry: Vec<u32>,
     /// Verlet skin (cm).
     pub skin: f64,
 }
@@ -126,7 +132,7 @@ impl NeighborList {
         max_disp_sq > 0.25 * self.skin * self.skin
     }
 
-    /// Number of list entries (twice the number of pairs).
+    /// Number of list entries (pairs within cutoff + skin).
     pub fn entries(&self) -> usize {
         self.neigh.len()
     }
@@ -242,12 +248,24 @@ impl NeighborList {
                 let mut off = Vec::with_capacity(n + 1);
                 let mut items = Vec::new();
                 off.push(0);
+                // Both orientations: the owner of a pair may change with the new order.
+                let mut both: Vec<(usize, u64, [f64; 3])> = Vec::new();
                 for a in 0..n {
                     for k in o.offsets[a]..o.offsets[a + 1] {
                         let h = o.history[k];
                         if h != [0.0; 3] {
-                            items.push((p.id[o.neigh[k] as usize], h));
+                            let b = o.neigh[k] as usize;
+                            both.push((a, p.id[b], h));
+                            both.push((b, p.id[a], [-h[0], -h[1], -h[2]]));
                         }
+                    }
+                }
+                both.sort_by_key(|t| t.0);
+                let mut next = 0;
+                for a in 0..n {
+                    while next < both.len() && both[next].0 == a {
+                        items.push((both[next].1, both[next].2));
+                        next += 1;
                     }
                     off.push(items.len());
                 }
@@ -280,7 +298,7 @@ impl NeighborList {
                             for &cz in &az[..nz] {
                                 let c = (cx * axes[1].n + cy) * axes[2].n + cz;
                                 for j in start[c]..start[c + 1] {
-                                    if j == i {
+                                    if j <= i {
                                         continue;
                                     }
                                     let mut d =
@@ -323,12 +341,27 @@ impl NeighborList {
             neigh.extend_from_slice(&nb);
             history.extend_from_slice(&h);
         }
+        let mut rev_offsets = vec![0usize; n + 1];
+        for &j in &neigh {
+            rev_offsets[j as usize + 1] += 1;
+        }
+        for j in 0..n {
+            rev_offsets[j + 1] += rev_offsets[j];
+        }
+        let mut fill = rev_offsets.clone();
+        let mut rev_entry = vec![0u32; neigh.len()];
+        for (k, &j) in neigh.iter().enumerate() {
+            rev_entry[fill[j as usize]] = k as u32;
+            fill[j as usize] += 1;
+        }
         Ok(Self {
             offsets,
             neigh,
             history,
             pos_at_build: p.pos.clone(),
             skin,
+            rev_offsets,
+            rev_entry,
         })
     }
 }
@@ -365,7 +398,7 @@ mod tests {
         for i in 0..p.len() {
             let mut expect: Vec<u32> = (0..p.len())
                 .filter(|&j| {
-                    if j == i {
+                    if j <= i {
                         return false;
                     }
                     let mut dd: [f64; 3] = std::array::from_fn(|k| p.pos[i][k] - p.pos[j][k]);
@@ -390,14 +423,36 @@ mod tests {
         p.push_sphere(9, [0.1, 0.3, 0.1], 0.05, 2.5);
         let d = domain();
         let mut list = NeighborList::build(&mut p, &d, 0.02, true, None, 0).unwrap();
-        let i7 = p.id.iter().position(|&i| i == 7).unwrap();
-        list.history[list.offsets[i7]] = [1.0, 2.0, 3.0];
+        *pair_history(&mut list, &p, 7, 3).unwrap() = [1.0, 2.0, 3.0];
+        let owner = |p: &Particles| {
+            let a = p.id.iter().position(|&i| i == 7).unwrap();
+            let b = p.id.iter().position(|&i| i == 3).unwrap();
+            if a < b { 7 } else { 3 }
+        };
+        let owner_before = owner(&p);
         for x in &mut p.pos {
             x[1] += 0.4; // the pair moves across the period together; the contact stays
         }
-        let new = NeighborList::build(&mut p, &d, 0.02, true, Some(&list), 1).unwrap();
+        let mut new = NeighborList::build(&mut p, &d, 0.02, true, Some(&list), 1).unwrap();
         let i7 = p.id.iter().position(|&i| i == 7).unwrap();
         assert!((p.pos[i7][1] - 0.0).abs() < 1e-12, "{:?}", p.pos[i7]);
-        assert_eq!(new.history[new.offsets[i7]], [1.0, 2.0, 3.0]);
+        let h = *pair_history(&mut new, &p, 7, 3).unwrap();
+        // Stored from the side of the lower index: negated when the owner changed.
+        let sign = if owner(&p) == owner_before { 1.0 } else { -1.0 };
+        assert_eq!(h, [sign, 2.0 * sign, 3.0 * sign]);
+    }
+
+    /// The history entry of the pair (id_a, id_b), whichever particle owns it.
+    fn pair_history<'a>(
+        list: &'a mut NeighborList,
+        p: &Particles,
+        id_a: u64,
+        id_b: u64,
+    ) -> Option<&'a mut [f64; 3]> {
+        let a = p.id.iter().position(|&i| i == id_a)?;
+        let b = p.id.iter().position(|&i| i == id_b)?;
+        let (lo, hi) = (a.min(b), a.max(b));
+        let k = (list.offsets[lo]..list.offsets[lo + 1]).find(|&k| list.neigh[k] as usize == hi)?;
+        list.history.get_mut(k)
     }
 }
