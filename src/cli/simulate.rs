@@ -30,6 +30,9 @@ pub struct SimulateArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Analyse the run when it ends (as `hopper-fit --dumps OUT/dumps/*`), into OUT/analysis.
+    #[arg(long)]
+    pub analyze: bool,
 }
 
 /// Refuses a non-empty folder unless `force`.
@@ -120,6 +123,16 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     );
     if summary.interrupted {
         println!("interrupted: the files written so far are complete");
+        return Ok(());
+    }
+    if a.analyze {
+        super::analyze::run(super::analyze::AnalyzeArgs {
+            dumps: vec![a.out.join("dumps").display().to_string()],
+            out: a.out.join("analysis"),
+            force: a.force,
+            quiet: a.quiet,
+            ..Default::default()
+        })?;
     }
     Ok(())
 }
