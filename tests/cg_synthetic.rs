@@ -610,3 +610,110 @@ fn throughput_one_thread_and_all() {
         }
     }
 }
+
+/// A whole run through `RunAnalyzer`: the synthetic field in every frame, plus a reservoir of
+/// grains below the exit (outside every bin) whose number follows the protocol: closed until
+/// 40 ms, then a discharge rising to 20 000 grains/s with a 10 ms time constant, closed again
+/// at 180 ms, static until 240 ms.
+#[test]
+fn run_analysis_end_to_end() {
+    use hopper_fit::cg::{AnalysisOptions, RunAnalyzer};
+    use hopper_fit::scene::{SceneOverrides, system};
+    let scene = system("S2")
+        .unwrap()
+        .with_overrides(&SceneOverrides {
+            d0: Some(2.0 * R1 * (0.5 * theta_w()).sin()),
+            r2: Some(R_TOP),
+            l_y: Some(NY as f64 * LAT),
+            ..Default::default()
+        })
+        .unwrap();
+    assert!((scene.geometry.r1() - R1).abs() < 1e-12);
+    let pool = frames(6, [0.0, 0.0]);
+    let max_lattice = pool.iter().map(|p| p.frame.len()).max().unwrap();
+    let m_grain = RHO_P * 4.0 / 3.0 * PI * RAD.powi(3);
+    let (rate, tau, t_open, t_close) = (20_000.0, 0.01, 0.04, 0.18);
+    let n0 = 6000.0;
+    let discharged = |t: f64| -> f64 {
+        let s = (t.min(t_close) - t_open).max(0.0);
+        (rate * (s - tau * (1.0 - (-s / tau).exp()))).floor()
+    };
+    let mut an = RunAnalyzer::new(
+        &scene,
+        AnalysisOptions {
+            maps: false,
+            ..Default::default()
+        },
+    );
+    for k in 0..=240u64 {
+        let t = k as f64 * 1e-3;
+        let mut s = ParticleFrame {
+            ..pool[k as usize % pool.len()].frame.clone()
+        };
+        let mut c = pool[k as usize % pool.len()].contacts.clone();
+        s.timestep = 1000 * k;
+        s.time = Some(t);
+        c.timestep = s.timestep;
+        // Pad the reservoir so that the total count depends only on the discharge (the pool's
+        // lattice realisations hold slightly different numbers of grains).
+        let n_res = (n0 - discharged(t)) as usize + max_lattice - s.len();
+        let first = 1_000_000u64;
+        for q in 0..n_res {
+            s.id.push(first + q as u64);
+            s.pos.push([0.0, 0.1, R1 - 0.5]);
+            s.vel.as_mut().unwrap().push([0.0; 3]);
+            s.radius.as_mut().unwrap().push(RAD);
+            s.mass.as_mut().unwrap().push(m_grain);
+            for col in s.extra.values_mut() {
+                col.push(0.0);
+            }
+        }
+        an.add_frame(&s, Some(&c)).unwrap();
+    }
+    let r = an.finish().unwrap();
+    let w = r.steady_window;
+    eprintln!(
+        "window {:.3}-{:.3} s, mdot {:.4} +- {:.4} g/s, A {:.3} +- {:.3}, k {:.4}",
+        w.t_start,
+        w.t_end,
+        r.mdot.mdot,
+        r.mdot.se,
+        r.fits.velocity.a,
+        r.fits.velocity.a_se,
+        r.fits.stress_ratio.k
+    );
+    // The rate is within 10 % of steady 23 ms after opening; local fits span +-10 ms.
+    assert!(
+        w.t_start > t_open + 0.015 && w.t_start < t_open + 0.06,
+        "{w:?}"
+    );
+    assert!(w.t_end < t_close && w.t_end > t_close - 0.03, "{w:?}");
+    let deficit = (-(w.t_start - t_open) / tau).exp();
+    assert!(
+        (r.mdot.mdot / (rate * m_grain) - 1.0).abs() < deficit + 0.01,
+        "{:?}",
+        r.mdot
+    );
+    assert_eq!(r.frames_used as usize, w.end - w.start + 1);
+    assert!(
+        (r.fits.velocity.a - A).abs() < 4.0 * r.fits.velocity.a_se,
+        "{:?}",
+        r.fits.velocity
+    );
+    let want = PHI_TRUE * RHO_P * SIGMA_V * SIGMA_V;
+    let k_expected = (K * 1500.0 + want) / (1500.0 + want);
+    assert!((r.fits.stress_ratio.k / k_expected - 1.0).abs() < 0.01);
+    // sigma_rr = 1000 + 100 r grows with r, so the exit bin is the smallest.
+    let e = &r.fits.exit_stress;
+    assert!(
+        (e.fraction - sigma_rr_true(R1 + 0.05) / sigma_rr_true(e.r_max)).abs() < 0.03,
+        "{e:?}"
+    );
+    let st = r.static_bed.expect("static bed after closing");
+    assert!(
+        st.window.t_start > t_close && (st.window.t_end - 0.24).abs() < 1e-9,
+        "{:?}",
+        st.window
+    );
+    assert!(st.frames_used >= 40, "{}", st.frames_used);
+}

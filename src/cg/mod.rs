@@ -8,16 +8,23 @@
 //! wedge axis +z, theta from the axis, periodic in y.
 
 mod accumulate;
+mod analysis;
 mod average;
 mod bins;
 mod error;
 mod fields;
 pub mod flow;
 mod polar;
+mod window;
 
 pub use accumulate::{Accumulator, CgOptions, FrameRef, StressSource, accumulate_par};
+pub use analysis::{
+    AnalysisError, AnalysisOptions, FlowFits, RunAnalysis, RunAnalyzer, ShearRateChoice,
+    StaticAnalysis,
+};
 pub use average::{RunAverage, average_runs};
 pub use bins::{Binning, GridBins, MAX_STENCIL, RadialBins, StencilNode, square_in_wedge_area};
 pub use error::CgError;
 pub use fields::{CgFields, DeriveOptions, Layout, ShearRate};
 pub use polar::{Apex, PolarPoint};
+pub use window::BlockedAccumulator;

@@ -1,0 +1,277 @@
+//! One run from frames to fitted constants, in one streaming pass: the count series, profiles
+//! and maps accumulated in time blocks; after the last frame the steady window is detected,
+//! the blocks inside it averaged, and A, k, the exit-stress fraction and the mu-I laws fitted;
+//! the static bed after the orifice closes is analysed the same way.
+
+use serde::Serialize;
+
+use super::CgError;
+use super::accumulate::{Accumulator, CgOptions, FrameRef, StressSource};
+use super::bins::{Binning, GridBins, RadialBins};
+use super::fields::{CgFields, DeriveOptions, ShearRate};
+use super::flow::{
+    CountSeries, MassFlowRate, SteadyWindow, WindowRule, detect_steady_window, mass_flow_rate,
+    static_window,
+};
+use super::polar::Apex;
+use super::window::BlockedAccumulator;
+use crate::fit::{
+    CentralRegion, ExitStress, FitError, I_MIN, LinearFrictionFit, SolidFractionFit,
+    StressRatioFit, VelocityFit, exit_stress_fraction, fit_linear_friction, fit_solid_fraction,
+    fit_stress_ratio, fit_velocity_constant,
+};
+use crate::frame::{ContactFrame, ParticleFrame};
+use crate::scene::HopperScene;
+
+/// Why a run could not be analysed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// Coarse-graining failed.
+    #[error(transparent)]
+    Cg(#[from] CgError),
+    /// A fit or the window detection failed.
+    #[error(transparent)]
+    Fit(#[from] FitError),
+}
+
+/// Which shear rate enters the inertial number of the profiles.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum ShearRateChoice {
+    /// From the measured velocity gradient ([`ShearRate::Measured`]).
+    Measured,
+    /// gamma_dot = 2 A / r^2 with the run's fitted A.
+    FittedA,
+}
+
+/// Options of a run analysis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AnalysisOptions {
+    /// Apex of the wedge in simulation coordinates.
+    pub apex: Apex,
+    /// Source of the contact stress.
+    pub stress: StressSource,
+    /// Frames per time block (the window snaps to block boundaries).
+    pub block_frames: usize,
+    /// Rule of the steady window; its `min_discharged_mass` is raised to 100 grains if lower.
+    pub window_rule: WindowRule,
+    /// Blocks of the batch-means error of mdot.
+    pub mdot_blocks: usize,
+    /// Also build 2-D maps.
+    pub maps: bool,
+    /// Shear rate of the inertial number.
+    pub shear_rate: ShearRateChoice,
+    /// Length (s) of the static-bed collection at the end of the closed phase (paper 0.05 s);
+    /// `None` takes the whole constant stretch.
+    pub static_collect_s: Option<f64>,
+}
+
+impl Default for AnalysisOptions {
+    fn default() -> Self {
+        Self {
+            apex: Apex::default(),
+            stress: StressSource::Contacts,
+            block_frames: 1,
+            window_rule: WindowRule::default(),
+            mdot_blocks: 20,
+            maps: true,
+            shear_rate: ShearRateChoice::Measured,
+            static_collect_s: Some(0.05),
+        }
+    }
+}
+
+/// The fits of a flowing window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlowFits {
+    /// A from v_r = -A/r (Eq. 4).
+    pub velocity: VelocityFit,
+    /// Level of k in the central region.
+    pub stress_ratio: StressRatioFit,
+    /// sigma_rr(r1) / sigma_rr,max (Fig. 7).
+    pub exit_stress: ExitStress,
+    /// mu = mu_s + a I over the profile's bins with I > 0.02 (Eq. 26), when there are enough.
+    pub friction: Option<LinearFrictionFit>,
+    /// phi = phi0 - c I (Eq. 27), when there are enough bins.
+    pub solid_fraction: Option<SolidFractionFit>,
+}
+
+/// Everything measured on one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunAnalysis {
+    /// N(t) and M(t).
+    pub series: CountSeries,
+    /// The steady discharge window.
+    pub steady_window: SteadyWindow,
+    /// mdot over it.
+    pub mdot: MassFlowRate,
+    /// Radial profile averaged over the window.
+    pub profile: CgFields,
+    /// 2-D map averaged over the window.
+    pub map: Option<CgFields>,
+    /// Fits on the profile.
+    pub fits: FlowFits,
+    /// Frames inside the steady window that were averaged.
+    pub frames_used: u64,
+    /// Static bed after closing, when the run has one.
+    pub static_bed: Option<StaticAnalysis>,
+}
+
+/// The static bed (paper Fig. 8): zero flow, stress compared with Eq. 20.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StaticAnalysis {
+    /// Window.
+    pub window: SteadyWindow,
+    /// Radial profile.
+    pub profile: CgFields,
+    /// Level of k in the central region (paper: k = 1.21).
+    pub stress_ratio: Option<StressRatioFit>,
+    /// Frames averaged.
+    pub frames_used: u64,
+}
+
+/// Streams the frames of one run; call [`RunAnalyzer::finish`] after the last.
+#[derive(Debug, Clone)]
+pub struct RunAnalyzer {
+    scene: HopperScene,
+    options: AnalysisOptions,
+    series: CountSeries,
+    profile: BlockedAccumulator<RadialBins>,
+    map: Option<BlockedAccumulator<GridBins>>,
+}
+
+impl RunAnalyzer {
+    /// For a scene: annular bins of height d_p from r1 to r2' + d_p, squares of side d_p.
+    pub fn new(scene: &HopperScene, options: AnalysisOptions) -> Self {
+        let cg = CgOptions {
+            apex: options.apex,
+            stress: options.stress.clone(),
+            rho_p: scene.particles.rho_p,
+        };
+        let profile = BlockedAccumulator::new(
+            Accumulator::new(RadialBins::for_scene(scene), cg.clone()),
+            options.block_frames,
+        );
+        let map = options.maps.then(|| {
+            BlockedAccumulator::new(
+                Accumulator::new(GridBins::for_scene(scene), cg),
+                options.block_frames,
+            )
+        });
+        Self {
+            scene: scene.clone(),
+            options,
+            series: CountSeries::default(),
+            profile,
+            map,
+        }
+    }
+
+    /// Adds a frame (in time order) with its contacts when the stress source needs them.
+    pub fn add_frame(
+        &mut self,
+        particles: &ParticleFrame,
+        contacts: Option<&ContactFrame>,
+    ) -> Result<(), AnalysisError> {
+        let before = self.series.len();
+        self.series
+            .push_frame(particles, self.scene.dt, self.scene.mean_mass());
+        let t = self.series.t[before];
+        if before > 0 && t <= self.series.t[before - 1] {
+            return Err(FitError::Invalid {
+                what: "run analysis",
+                detail: format!(
+                    "frame at timestep {} (t = {t} s) is not after the previous one",
+                    particles.timestep
+                ),
+            }
+            .into());
+        }
+        let f = FrameRef {
+            particles,
+            contacts,
+        };
+        self.profile.add_frame(t, f)?;
+        if let Some(m) = &mut self.map {
+            m.add_frame(t, f)?;
+        }
+        Ok(())
+    }
+
+    /// Detects the windows and fits.
+    pub fn finish(self) -> Result<RunAnalysis, AnalysisError> {
+        let scene = &self.scene;
+        let series = CountSeries::new(
+            self.series.t.clone(),
+            self.series.n.clone(),
+            self.series.mass.clone(),
+        )?;
+        let mut rule = self.options.window_rule;
+        rule.min_discharged_mass = rule.min_discharged_mass.max(100.0 * scene.mean_mass());
+        let steady_window = detect_steady_window(&series, &rule)?;
+        let mdot = mass_flow_rate(&series, &steady_window, self.options.mdot_blocks)?;
+        let g = &scene.geometry;
+        let d_p = scene.particles.d_p;
+        let derive = DeriveOptions {
+            d_p,
+            rho_p: scene.particles.rho_p,
+            shear_rate: ShearRate::Measured,
+        };
+        let acc = self.profile.window(&steady_window)?;
+        let frames_used = acc.frames();
+        let mut profile = acc.fields(&derive)?;
+        let region = CentralRegion::between_boundary_layers(g.r1(), g.r2, d_p);
+        let velocity = fit_velocity_constant(&profile.r, &profile.v_r, region)?;
+        let derive = match self.options.shear_rate {
+            ShearRateChoice::Measured => derive,
+            ShearRateChoice::FittedA => DeriveOptions {
+                shear_rate: ShearRate::FromA(velocity.a),
+                ..derive
+            },
+        };
+        profile.derive(acc.bins().layout(), &derive);
+        let map = match &self.map {
+            Some(m) => Some(m.window(&steady_window)?.fields(&derive)?),
+            None => None,
+        };
+        let stress_ratio = fit_stress_ratio(&profile.r, &profile.stress_ratio, region)?;
+        let exit_stress = exit_stress_fraction(&profile.r, &profile.sigma_rr, None, g.r1())?;
+        let friction = fit_linear_friction(&profile.inertial_number, &profile.friction, I_MIN).ok();
+        let solid_fraction = fit_solid_fraction(&profile.inertial_number, &profile.phi, I_MIN).ok();
+        let static_bed =
+            match static_window(&series, steady_window.end, self.options.static_collect_s) {
+                Ok(w) => match self.profile.window(&w) {
+                    Ok(acc) => {
+                        let p = acc.fields(&DeriveOptions {
+                            shear_rate: ShearRate::Measured,
+                            ..derive
+                        })?;
+                        Some(StaticAnalysis {
+                            window: w,
+                            stress_ratio: fit_stress_ratio(&p.r, &p.stress_ratio, region).ok(),
+                            frames_used: acc.frames(),
+                            profile: p,
+                        })
+                    }
+                    Err(CgError::NoFrames) => None,
+                    Err(e) => return Err(e.into()),
+                },
+                Err(_) => None,
+            };
+        Ok(RunAnalysis {
+            series,
+            steady_window,
+            mdot,
+            profile,
+            map,
+            fits: FlowFits {
+                velocity,
+                stress_ratio,
+                exit_stress,
+                friction,
+                solid_fraction,
+            },
+            frames_used,
+            static_bed,
+        })
+    }
+}
