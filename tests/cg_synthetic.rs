@@ -671,6 +671,11 @@ fn run_analysis_end_to_end() {
         an.add_frame(&s, Some(&c)).unwrap();
     }
     let r = an.finish().unwrap();
+    // Two identical seeds average to themselves with zero spread.
+    let avg = hopper_fit::cg::average_seeds(&scene, &[r.clone(), r.clone()]).unwrap();
+    assert_eq!((avg.runs, avg.mdot, avg.mdot_se), (2, r.mdot.mdot, 0.0));
+    assert!((avg.fits.velocity.a - r.fits.velocity.a).abs() < 1e-9);
+    assert!(avg.static_profile.is_some());
     let w = r.steady_window;
     eprintln!(
         "window {:.3}-{:.3} s, mdot {:.4} +- {:.4} g/s, A {:.3} +- {:.3}, k {:.4}",

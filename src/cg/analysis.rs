@@ -275,3 +275,76 @@ impl RunAnalyzer {
         })
     }
 }
+
+/// Several runs (seeds) of one system combined as the paper does: profiles averaged bin by
+/// bin with standard errors over the runs, the constants fitted to the mean profile, mdot the
+/// mean of the runs' rates.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SeedAverage {
+    /// Mean profile and its standard errors.
+    pub profile: super::RunAverage,
+    /// Fits on the mean profile (the exit-stress fraction with the run-to-run errors).
+    pub fits: FlowFits,
+    /// Mean mdot over the runs (g/s).
+    pub mdot: f64,
+    /// Its standard error: std / sqrt(n) over the runs, or the batch-means error of the only
+    /// run.
+    pub mdot_se: f64,
+    /// Runs combined.
+    pub runs: usize,
+    /// Frames averaged over all runs.
+    pub frames_used: u64,
+    /// Mean static-bed profile over the runs that have one.
+    pub static_profile: Option<super::RunAverage>,
+}
+
+/// Combines runs of one scene (same bins). Refuses an empty list.
+pub fn average_seeds(
+    scene: &HopperScene,
+    runs: &[RunAnalysis],
+) -> Result<SeedAverage, AnalysisError> {
+    let profiles: Vec<CgFields> = runs.iter().map(|r| r.profile.clone()).collect();
+    let profile = super::average_runs(&profiles)?;
+    let g = &scene.geometry;
+    let d_p = scene.particles.d_p;
+    let region = CentralRegion::between_boundary_layers(g.r1(), g.r2, d_p);
+    let m = &profile.mean;
+    let velocity = fit_velocity_constant(&m.r, &m.v_r, region)?;
+    let stress_ratio = fit_stress_ratio(&m.r, &m.stress_ratio, region)?;
+    let se = (runs.len() > 1).then_some(profile.se.sigma_rr.as_slice());
+    let exit_stress = exit_stress_fraction(&m.r, &m.sigma_rr, se, g.r1())?;
+    let friction = fit_linear_friction(&m.inertial_number, &m.friction, I_MIN).ok();
+    let solid_fraction = fit_solid_fraction(&m.inertial_number, &m.phi, I_MIN).ok();
+    let rates: Vec<f64> = runs.iter().map(|r| r.mdot.mdot).collect();
+    let n = rates.len() as f64;
+    let mdot = rates.iter().sum::<f64>() / n;
+    let mdot_se = if runs.len() > 1 {
+        (rates.iter().map(|r| (r - mdot).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+    } else {
+        runs[0].mdot.se
+    };
+    let statics: Vec<CgFields> = runs
+        .iter()
+        .filter_map(|r| r.static_bed.as_ref().map(|s| s.profile.clone()))
+        .collect();
+    let static_profile = if statics.is_empty() {
+        None
+    } else {
+        Some(super::average_runs(&statics)?)
+    };
+    Ok(SeedAverage {
+        profile,
+        fits: FlowFits {
+            velocity,
+            stress_ratio,
+            exit_stress,
+            friction,
+            solid_fraction,
+        },
+        mdot,
+        mdot_se,
+        runs: runs.len(),
+        frames_used: runs.iter().map(|r| r.frames_used).sum(),
+        static_profile,
+    })
+}

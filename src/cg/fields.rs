@@ -253,4 +253,47 @@ mod tests {
         let i = f.shear_rate[3] * 0.1 * (2.5f64 / 1640.0).sqrt();
         assert!((f.inertial_number[3] - i).abs() < 1e-12);
     }
+
+    #[test]
+    fn measured_shear_rate_on_a_map_and_from_a() {
+        // Square bins over a wedge flow v = -A/r e_r: gamma_dot = 2A/r^2 everywhere.
+        let (nx, nz, h) = (20, 20, 0.05);
+        let n = nx * nz;
+        let mut f = CgFields::with_len(n);
+        for b in 0..n {
+            let (x, z) = (-0.5 + (b % nx) as f64 * h, 3.0 + (b / nx) as f64 * h);
+            f.r[b] = x.hypot(z);
+            f.theta[b] = x.atan2(z);
+            f.v_r[b] = -100.0 / f.r[b];
+            f.v_theta[b] = 0.0;
+        }
+        let o = DeriveOptions {
+            d_p: 0.1,
+            rho_p: 2.5,
+            shear_rate: ShearRate::Measured,
+        };
+        f.derive(Layout::Grid { nx, h }, &o);
+        for b in 0..n {
+            let (ix, iz) = (b % nx, b / nx);
+            if ix == 0 || iz == 0 || ix == nx - 1 || iz == nz - 1 {
+                continue;
+            }
+            let want = 200.0 / f.r[b].powi(2);
+            assert!(
+                (f.shear_rate[b] / want - 1.0).abs() < 2e-3,
+                "bin {b}: {} vs {want}",
+                f.shear_rate[b]
+            );
+        }
+        f.derive(
+            Layout::Grid { nx, h },
+            &DeriveOptions {
+                shear_rate: ShearRate::FromA(50.0),
+                ..o
+            },
+        );
+        assert!((f.shear_rate[7] - 100.0 / f.r[7].powi(2)).abs() < 1e-12);
+        // No stress: no pressure, no inertial number.
+        assert!(f.inertial_number[7].is_nan());
+    }
 }

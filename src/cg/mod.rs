@@ -19,8 +19,8 @@ mod window;
 
 pub use accumulate::{Accumulator, CgOptions, FrameRef, StressSource, accumulate_par};
 pub use analysis::{
-    AnalysisError, AnalysisOptions, FlowFits, RunAnalysis, RunAnalyzer, ShearRateChoice,
-    StaticAnalysis,
+    AnalysisError, AnalysisOptions, FlowFits, RunAnalysis, RunAnalyzer, SeedAverage,
+    ShearRateChoice, StaticAnalysis, average_seeds,
 };
 pub use average::{RunAverage, average_runs};
 pub use bins::{Binning, GridBins, MAX_STENCIL, RadialBins, StencilNode, square_in_wedge_area};
