@@ -197,14 +197,24 @@ impl RunAnalyzer {
         Ok(())
     }
 
-    /// Detects the windows and fits.
+    /// Detects the windows from the frames' own count series and fits.
     pub fn finish(self) -> Result<RunAnalysis, AnalysisError> {
+        self.finish_with_series(None)
+    }
+
+    /// As [`finish`](Self::finish), but the windows and mdot come from `series` when given
+    /// (e.g. a `fix ave/time` count file, finer than the dumps); the frames are then averaged
+    /// over the blocks that fall inside the windows found there.
+    pub fn finish_with_series(
+        self,
+        series: Option<CountSeries>,
+    ) -> Result<RunAnalysis, AnalysisError> {
         let scene = &self.scene;
-        let series = CountSeries::new(
-            self.series.t.clone(),
-            self.series.n.clone(),
-            self.series.mass.clone(),
-        )?;
+        let own = &self.series;
+        let series = match series {
+            Some(s) => CountSeries::new(s.t, s.n, s.mass)?,
+            None => CountSeries::new(own.t.clone(), own.n.clone(), own.mass.clone())?,
+        };
         let mut rule = self.options.window_rule;
         rule.min_discharged_mass = rule.min_discharged_mass.max(100.0 * scene.mean_mass());
         let steady_window = detect_steady_window(&series, &rule)?;

@@ -15,6 +15,17 @@ pub struct RunAverage {
     pub runs: usize,
 }
 
+impl RunAverage {
+    /// Mean columns followed by their standard errors (`<name>_se`), for `report::table`.
+    pub fn table_columns(&self) -> Vec<crate::report::table::TableColumn> {
+        let mut cols = self.mean.table_columns();
+        for (name, (_, c)) in CgFields::se_names().into_iter().zip(self.se.columns()) {
+            cols.push(crate::report::table::TableColumn::F64(name, c.clone()));
+        }
+        cols
+    }
+}
+
 /// Averages the fields of several runs on the same bins, column by column. Every column is
 /// averaged as it is, the derived ones (P, k, mu, shear rate, I) included, so that their error
 /// bars are the spread of the per-run values; a bin empty in some runs is averaged over the
@@ -87,6 +98,10 @@ mod tests {
         assert!((a.se.v_r[0] - (1.0f64 / 3.0).sqrt()).abs() < 1e-12);
         assert_eq!(a.se.v_r[1], 0.0);
         assert_eq!(a.mean.frames, 40);
+        let df = crate::report::table::frame(a.table_columns()).unwrap();
+        assert_eq!(df.width(), 2 * a.mean.columns().len());
+        assert_eq!(df.height(), 2);
+        assert!(df.column("v_r_se").is_ok());
         runs[1].r[0] = 9.0;
         assert!(average_runs(&runs).is_err());
     }

@@ -26,6 +26,19 @@ macro_rules! columns {
                 vec![$((stringify!($name), &mut self.$name),)*]
             }
 
+            /// Column names with the suffix `_se`, for tables of standard errors.
+            pub fn se_names() -> Vec<&'static str> {
+                vec![$(concat!(stringify!($name), "_se"),)*]
+            }
+
+            /// The columns as table columns (for `report::table`).
+            pub fn table_columns(&self) -> Vec<crate::report::table::TableColumn> {
+                self.columns()
+                    .into_iter()
+                    .map(|(n, c)| crate::report::table::TableColumn::F64(n, c.clone()))
+                    .collect()
+            }
+
             /// Fields of `n` bins, every value NaN.
             pub fn with_len(n: usize) -> Self {
                 Self { frames: 0, $($name: vec![f64::NAN; n],)* }
