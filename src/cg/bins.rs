@@ -51,7 +51,9 @@ pub trait Binning: Sync + Send + Clone {
 
 /// Annular bins of equal height `dr` from `r_min` (paper: dr = d_p, from the exit r1). The
 /// volume of bin b is dr r_b theta_w L_y with r_b its centre, which is exactly the volume of
-/// the annular sector between its edges, (r_out^2 - r_in^2) theta_w L_y / 2.
+/// the annular sector between its edges, (r_out^2 - r_in^2) theta_w L_y / 2. Particles are
+/// binned by r alone (a centre pressed slightly into a soft wall still counts), and the
+/// fields are averages over the whole arc, with polar components taken at each particle.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RadialBins {
     /// Inner edge of the first bin (cm).

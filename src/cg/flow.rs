@@ -209,6 +209,10 @@ pub fn detect_steady_window(
     };
     let mut best: Option<(usize, usize)> = None;
     for a in 0..n {
+        // No later start can give a longer window than the best one.
+        if best.is_some_and(|(ba, bb)| n - a <= bb - ba + 1) {
+            break;
+        }
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for b in a..n {
             if !s[b].is_finite() {
