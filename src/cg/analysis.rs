@@ -129,6 +129,12 @@ pub struct StaticAnalysis {
     pub frames_used: u64,
 }
 
+/// Mean grain mass (g) of a scene's size distribution, rho_p E[V_p]: what a particle count is
+/// converted to mass with when a file records counts only.
+pub fn mean_grain_mass(scene: &HopperScene) -> f64 {
+    scene.particles.rho_p * scene.particles.mean_volume()
+}
+
 /// Streams the frames of one run; call [`RunAnalyzer::finish`] after the last.
 #[derive(Debug, Clone)]
 pub struct RunAnalyzer {
@@ -174,7 +180,7 @@ impl RunAnalyzer {
     ) -> Result<(), AnalysisError> {
         let before = self.series.len();
         self.series
-            .push_frame(particles, self.scene.dt, self.scene.mean_mass());
+            .push_frame(particles, self.scene.dt, mean_grain_mass(&self.scene));
         let t = self.series.t[before];
         if before > 0 && t <= self.series.t[before - 1] {
             return Err(FitError::Invalid {
@@ -216,7 +222,7 @@ impl RunAnalyzer {
             None => CountSeries::new(own.t.clone(), own.n.clone(), own.mass.clone())?,
         };
         let mut rule = self.options.window_rule;
-        rule.min_discharged_mass = rule.min_discharged_mass.max(100.0 * scene.mean_mass());
+        rule.min_discharged_mass = rule.min_discharged_mass.max(100.0 * mean_grain_mass(scene));
         let steady_window = detect_steady_window(&series, &rule)?;
         let mdot = mass_flow_rate(&series, &steady_window, self.options.mdot_blocks)?;
         let g = &scene.geometry;

@@ -57,6 +57,13 @@ impl CountSeries {
         Ok(Self { t, n, mass })
     }
 
+    /// From a count-only series (e.g. LAMMPS `count.txt`: time and grains above the orifice),
+    /// with mass = N x `mean_mass`.
+    pub fn from_counts(t: Vec<f64>, n: Vec<f64>, mean_mass: f64) -> Result<Self, FitError> {
+        let mass = n.iter().map(|n| n * mean_mass).collect();
+        Self::new(t, n, mass)
+    }
+
     /// Appends one dump frame: its time (the frame's `time`, else timestep x `dt`), atom count
     /// and total mass (the `mass` column, else count x `mean_mass`).
     pub fn push_frame(&mut self, frame: &ParticleFrame, dt: f64, mean_mass: f64) {
