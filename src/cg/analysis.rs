@@ -129,7 +129,7 @@ pub struct StaticAnalysis {
     pub frames_used: u64,
 }
 
-/// Mean grain mass (g) of a scene's size distribution, rho_p E[V_p]: what a particle count is
+/// Mean grain mass (g) of a scene's size distribution, rho_p E(V_p): what a particle count is
 /// converted to mass with when a file records counts only.
 pub fn mean_grain_mass(scene: &HopperScene) -> f64 {
     scene.particles.rho_p * scene.particles.mean_volume()

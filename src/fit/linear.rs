@@ -168,7 +168,7 @@ pub fn fit_line(what: &'static str, x: &[f64], y: &[f64]) -> Result<LinearFit, F
     least_squares(what, &design, 2, y, None)
 }
 
-/// Proportionality y = c x through the origin; params = [c].
+/// Proportionality y = c x through the origin; params = (c).
 pub fn fit_proportional(
     what: &'static str,
     x: &[f64],
