@@ -10,6 +10,7 @@
 mod correlation;
 mod error;
 mod exit;
+pub mod inclined_plane;
 pub mod linear;
 mod nonlinear;
 mod region;
