@@ -551,6 +551,11 @@ fn missing_columns_and_contacts_are_named() {
     );
     let e = per_atom.add_frame(&s.frame, None).unwrap_err();
     assert!(e.to_string().contains("c_x[1]"), "{e}");
+    let mut bad = s.contacts.clone();
+    bad.timestep = s.frame.timestep;
+    bad.contacts[0].i = 987_654;
+    let e = acc.add_frame(&s.frame, Some(&bad)).unwrap_err();
+    assert!(e.to_string().contains("atom 987654 absent"), "{e}");
     s.frame.radius = None;
     let e = acc.add_frame(&s.frame, Some(&s.contacts)).unwrap_err();
     assert!(e.to_string().contains("radius"), "{e}");

@@ -286,17 +286,37 @@ impl<B: Binning> Accumulator<B> {
         particles: &ParticleFrame,
         cf: &ContactFrame,
     ) -> Result<(), CgError> {
-        let index: HashMap<u64, usize> = particles
-            .id
-            .iter()
-            .enumerate()
-            .map(|(k, &id)| (id, k))
-            .collect();
+        // LAMMPS ids are dense (1..N with the holes of deleted grains): a direct table then,
+        // a hash map for sparse ids.
+        let max_id = particles.id.iter().copied().max().unwrap_or(0);
+        let dense = max_id <= 4 * particles.id.len() as u64 + 1024;
+        let mut table = Vec::new();
+        let mut map = HashMap::new();
+        if dense {
+            table = vec![usize::MAX; max_id as usize + 1];
+            for (k, &id) in particles.id.iter().enumerate() {
+                table[id as usize] = k;
+            }
+        } else {
+            map = particles
+                .id
+                .iter()
+                .enumerate()
+                .map(|(k, &id)| (id, k))
+                .collect();
+        }
+        let lookup = |id: u64| -> Option<usize> {
+            if dense {
+                table.get(id as usize).copied().filter(|&k| k != usize::MAX)
+            } else {
+                map.get(&id).copied()
+            }
+        };
         let apex = self.options.apex;
         let stride = self.stride;
         let mut ts = Vec::with_capacity(8);
         for c in &cf.contacts {
-            let &k = index.get(&c.i).ok_or_else(|| CgError::Contacts {
+            let k = lookup(c.i).ok_or_else(|| CgError::Contacts {
                 timestep: particles.timestep,
                 detail: format!(
                     "contact ({}, {}) names atom {} absent from the frame",

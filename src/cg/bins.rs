@@ -272,7 +272,7 @@ impl Binning for GridBins {
     }
     fn polar_centre(&self, bin: usize) -> [f64; 2] {
         let p = PolarPoint::from_xz(self.centre(bin));
-        [p.r, p.theta]
+        [p.r, p.theta()]
     }
     fn layout(&self) -> Layout {
         Layout::Grid {

@@ -21,8 +21,6 @@ pub struct PolarPoint {
     pub xz: [f64; 2],
     /// Distance from the apex in the (x, z) plane (cm).
     pub r: f64,
-    /// Angle from the +z axis (radians), positive toward +x.
-    pub theta: f64,
     sin: f64,
     cos: f64,
 }
@@ -43,13 +41,13 @@ impl PolarPoint {
         } else {
             (0.0, 1.0)
         };
-        Self {
-            xz,
-            r,
-            theta: xz[0].atan2(xz[1]),
-            sin,
-            cos,
-        }
+        Self { xz, r, sin, cos }
+    }
+
+    /// Angle from the +z axis (radians), positive toward +x (computed on demand: binning and
+    /// projection need only its sine and cosine).
+    pub fn theta(&self) -> f64 {
+        self.xz[0].atan2(self.xz[1])
     }
 
     /// Unit vectors (e_r, e_theta, e_y) in Cartesian components.
@@ -111,7 +109,7 @@ mod tests {
         let apex = Apex { x: 0.5, z: -1.0 };
         let p = apex.polar([0.5 + 3.0, 7.0, -1.0 + 4.0]);
         assert!((p.r - 5.0).abs() < 1e-12);
-        assert!((p.theta - (3.0f64).atan2(4.0)).abs() < 1e-12);
+        assert!((p.theta() - (3.0f64).atan2(4.0)).abs() < 1e-12);
         let v = p.vector([-0.6, 0.0, -0.8]);
         assert!((v[0] + 1.0).abs() < 1e-12 && v[1].abs() < 1e-12);
     }
