@@ -61,7 +61,7 @@ pub struct AnalysisOptions {
     /// Shear rate of the inertial number.
     pub shear_rate: ShearRateChoice,
     /// Length (s) of the static-bed collection at the end of the closed phase (paper 0.05 s);
-    /// `None` takes the whole constant stretch.
+    /// `None` takes the scene's `protocol.collect_static_s`.
     pub static_collect_s: Option<f64>,
 }
 
@@ -75,7 +75,7 @@ impl Default for AnalysisOptions {
             mdot_blocks: 20,
             maps: true,
             shear_rate: ShearRateChoice::Measured,
-            static_collect_s: Some(0.05),
+            static_collect_s: None,
         }
     }
 }
@@ -253,26 +253,31 @@ impl RunAnalyzer {
         let exit_stress = exit_stress_fraction(&profile.r, &profile.sigma_rr, None, g.r1())?;
         let friction = fit_linear_friction(&profile.inertial_number, &profile.friction, I_MIN).ok();
         let solid_fraction = fit_solid_fraction(&profile.inertial_number, &profile.phi, I_MIN).ok();
-        let static_bed =
-            match static_window(&series, steady_window.end, self.options.static_collect_s) {
-                Ok(w) => match self.profile.window(&w) {
-                    Ok(acc) => {
-                        let p = acc.fields(&DeriveOptions {
-                            shear_rate: ShearRate::Measured,
-                            ..derive
-                        })?;
-                        Some(StaticAnalysis {
-                            window: w,
-                            stress_ratio: fit_stress_ratio(&p.r, &p.stress_ratio, region).ok(),
-                            frames_used: acc.frames(),
-                            profile: p,
-                        })
-                    }
-                    Err(CgError::NoFrames) => None,
-                    Err(e) => return Err(e.into()),
-                },
-                Err(_) => None,
-            };
+        let static_bed = match static_window(
+            &series,
+            steady_window.end,
+            self.options
+                .static_collect_s
+                .or(Some(scene.protocol.collect_static_s)),
+        ) {
+            Ok(w) => match self.profile.window(&w) {
+                Ok(acc) => {
+                    let p = acc.fields(&DeriveOptions {
+                        shear_rate: ShearRate::Measured,
+                        ..derive
+                    })?;
+                    Some(StaticAnalysis {
+                        window: w,
+                        stress_ratio: fit_stress_ratio(&p.r, &p.stress_ratio, region).ok(),
+                        frames_used: acc.frames(),
+                        profile: p,
+                    })
+                }
+                Err(CgError::NoFrames) => None,
+                Err(e) => return Err(e.into()),
+            },
+            Err(_) => None,
+        };
         Ok(RunAnalysis {
             series,
             steady_window,
