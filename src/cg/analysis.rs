@@ -135,6 +135,11 @@ pub fn mean_grain_mass(scene: &HopperScene) -> f64 {
     scene.particles.rho_p * scene.particles.mean_volume()
 }
 
+/// Most time blocks kept for profiles (a profile accumulator is ~50 kB at full scale).
+pub const PROFILE_MAX_BLOCKS: usize = 1024;
+/// Most time blocks kept for maps (a map accumulator is ~7 MB at full scale).
+pub const MAP_MAX_BLOCKS: usize = 16;
+
 /// Streams the frames of one run; call [`RunAnalyzer::finish`] after the last.
 #[derive(Debug, Clone)]
 pub struct RunAnalyzer {
@@ -156,11 +161,13 @@ impl RunAnalyzer {
         let profile = BlockedAccumulator::new(
             Accumulator::new(RadialBins::for_scene(scene), cg.clone()),
             options.block_frames,
+            PROFILE_MAX_BLOCKS,
         );
         let map = options.maps.then(|| {
             BlockedAccumulator::new(
                 Accumulator::new(GridBins::for_scene(scene), cg),
                 options.block_frames,
+                MAP_MAX_BLOCKS,
             )
         });
         Self {

@@ -19,8 +19,8 @@ mod window;
 
 pub use accumulate::{Accumulator, CgOptions, FrameRef, StressSource, accumulate_par};
 pub use analysis::{
-    AnalysisError, AnalysisOptions, FlowFits, RunAnalysis, RunAnalyzer, SeedAverage,
-    ShearRateChoice, StaticAnalysis, average_seeds, mean_grain_mass,
+    AnalysisError, AnalysisOptions, FlowFits, MAP_MAX_BLOCKS, PROFILE_MAX_BLOCKS, RunAnalysis,
+    RunAnalyzer, SeedAverage, ShearRateChoice, StaticAnalysis, average_seeds, mean_grain_mass,
 };
 pub use average::{RunAverage, average_runs};
 pub use bins::{Binning, GridBins, MAX_STENCIL, RadialBins, StencilNode, square_in_wedge_area};

@@ -8,10 +8,14 @@ use super::bins::Binning;
 use super::flow::SteadyWindow;
 
 /// Accumulators over consecutive blocks of `block_frames` frames, each with its time span.
+/// When there would be more than `max_blocks` blocks, neighbouring blocks are merged pairwise
+/// and the block length doubles, so memory stays below `max_blocks` accumulators however long
+/// the run; the window then snaps to the coarser blocks.
 #[derive(Debug, Clone)]
 pub struct BlockedAccumulator<B: Binning> {
     template: Accumulator<B>,
     block_frames: usize,
+    max_blocks: usize,
     blocks: Vec<Block<B>>,
 }
 
@@ -23,13 +27,52 @@ struct Block<B: Binning> {
 }
 
 impl<B: Binning + PartialEq> BlockedAccumulator<B> {
-    /// Empty, with blocks of `block_frames` frames (at least 1) cloned from `template`.
-    pub fn new(template: Accumulator<B>, block_frames: usize) -> Self {
+    /// Empty, with blocks of `block_frames` frames (at least 1) cloned from `template`, at
+    /// most `max_blocks` (at least 2) blocks.
+    pub fn new(template: Accumulator<B>, block_frames: usize, max_blocks: usize) -> Self {
         Self {
             template,
             block_frames: block_frames.max(1),
+            max_blocks: max_blocks.max(2),
             blocks: Vec::new(),
         }
+    }
+
+    /// Frames per block now.
+    pub fn block_frames(&self) -> usize {
+        self.block_frames
+    }
+
+    /// Blocks held now.
+    pub fn n_blocks(&self) -> usize {
+        self.blocks.len()
+    }
+
+    fn push_block(&mut self, t: f64) -> Result<(), CgError> {
+        if self.blocks.len() == self.max_blocks {
+            let old = std::mem::take(&mut self.blocks);
+            let mut it = old.into_iter();
+            while let Some(mut a) = it.next() {
+                if let Some(b) = it.next() {
+                    a.acc.merge(&b.acc)?;
+                    a.t_last = b.t_last;
+                }
+                self.blocks.push(a);
+            }
+            self.block_frames *= 2;
+            // The last block may now have room again.
+            if let Some(b) = self.blocks.last() {
+                if (b.acc.frames() as usize) < self.block_frames {
+                    return Ok(());
+                }
+            }
+        }
+        self.blocks.push(Block {
+            t_first: t,
+            t_last: t,
+            acc: self.template.clone(),
+        });
+        Ok(())
     }
 
     /// Adds a frame taken at time `t` (frames in time order).
@@ -39,11 +82,7 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
             .last()
             .is_none_or(|b| b.acc.frames() as usize >= self.block_frames);
         if start_new {
-            self.blocks.push(Block {
-                t_first: t,
-                t_last: t,
-                acc: self.template.clone(),
-            });
+            self.push_block(t)?;
         }
         let b = self.blocks.last_mut().expect("a block exists");
         b.acc.add_frame(frame.particles, frame.contacts)?;
@@ -60,12 +99,9 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
                     self.block_frames - b.acc.frames() as usize
                 }
                 _ => {
-                    self.blocks.push(Block {
-                        t_first: t[k],
-                        t_last: t[k],
-                        acc: self.template.clone(),
-                    });
-                    self.block_frames
+                    self.push_block(t[k])?;
+                    let b = self.blocks.last().expect("a block exists");
+                    self.block_frames - b.acc.frames() as usize
                 }
             };
             let end = (k + room).min(frames.len());
@@ -95,5 +131,68 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
             return Err(CgError::NoFrames);
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cg::{Apex, CgOptions, RadialBins, StressSource};
+    use crate::frame::ParticleFrame;
+
+    fn frame(k: u64) -> ParticleFrame {
+        ParticleFrame {
+            timestep: k,
+            id: vec![1],
+            pos: vec![[0.0, 0.0, 1.5 + 0.01 * k as f64]],
+            radius: Some(vec![0.05]),
+            mass: Some(vec![1e-3]),
+            vel: Some(vec![[0.0, 0.0, -(k as f64)]]),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn blocks_coalesce_and_windows_snap_to_them() {
+        let acc = Accumulator::new(
+            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
+            CgOptions {
+                apex: Apex::default(),
+                stress: StressSource::None,
+                rho_p: 2.5,
+            },
+        );
+        let mut b = BlockedAccumulator::new(acc, 1, 4);
+        let frames: Vec<ParticleFrame> = (0..10).map(frame).collect();
+        for f in &frames {
+            b.add_frame(
+                f.timestep as f64,
+                FrameRef {
+                    particles: f,
+                    contacts: None,
+                },
+            )
+            .unwrap();
+        }
+        assert_eq!(b.frames(), 10);
+        assert!(b.n_blocks() <= 4, "{} blocks", b.n_blocks());
+        assert_eq!(b.block_frames(), 4);
+        // Blocks now: [0-3], [4-7], [8-9]; a window 3..9 keeps the last two.
+        let w = SteadyWindow {
+            start: 3,
+            end: 9,
+            t_start: 3.0,
+            t_end: 9.0,
+            slope: 0.0,
+        };
+        assert_eq!(b.window(&w).unwrap().frames(), 6);
+        let w = SteadyWindow {
+            start: 1,
+            end: 2,
+            t_start: 1.0,
+            t_end: 2.0,
+            slope: 0.0,
+        };
+        assert!(matches!(b.window(&w), Err(CgError::NoFrames)));
     }
 }
