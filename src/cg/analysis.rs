@@ -210,6 +210,44 @@ impl RunAnalyzer {
         Ok(())
     }
 
+    /// Adds a batch of frames (in time order) with their contacts, coarse-grained in parallel
+    /// (one rayon task per frame).
+    pub fn add_batch(
+        &mut self,
+        frames: &[(&ParticleFrame, Option<&ContactFrame>)],
+    ) -> Result<(), AnalysisError> {
+        let mut t = Vec::with_capacity(frames.len());
+        for (p, _) in frames {
+            let before = self.series.len();
+            self.series
+                .push_frame(p, self.scene.dt, mean_grain_mass(&self.scene));
+            let ti = self.series.t[before];
+            if before > 0 && ti <= self.series.t[before - 1] {
+                return Err(FitError::Invalid {
+                    what: "run analysis",
+                    detail: format!(
+                        "frame at timestep {} (t = {ti} s) is not after the previous one",
+                        p.timestep
+                    ),
+                }
+                .into());
+            }
+            t.push(ti);
+        }
+        let refs: Vec<FrameRef> = frames
+            .iter()
+            .map(|(p, c)| FrameRef {
+                particles: p,
+                contacts: *c,
+            })
+            .collect();
+        self.profile.add_batch(&t, &refs)?;
+        if let Some(m) = &mut self.map {
+            m.add_batch(&t, &refs)?;
+        }
+        Ok(())
+    }
+
     /// Detects the windows from the frames' own count series and fits.
     pub fn finish(self) -> Result<RunAnalysis, AnalysisError> {
         self.finish_with_series(None)

@@ -3,7 +3,7 @@
 //! one pass, memory one accumulator per block.
 
 use super::CgError;
-use super::accumulate::{Accumulator, FrameRef, accumulate_par};
+use super::accumulate::{Accumulator, FrameRef};
 use super::bins::Binning;
 use super::flow::SteadyWindow;
 
@@ -90,26 +90,30 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
         Ok(())
     }
 
-    /// Adds a batch of frames (times `t`) in parallel, as whole blocks where possible.
+    /// Adds a batch of frames (times `t`, in order) in parallel: each frame is accumulated on
+    /// its own by a rayon worker, and the results are merged into the blocks in order.
     pub fn add_batch(&mut self, t: &[f64], frames: &[FrameRef<'_>]) -> Result<(), CgError> {
-        let mut k = 0;
-        while k < frames.len() {
-            let room = match self.blocks.last() {
-                Some(b) if (b.acc.frames() as usize) < self.block_frames => {
-                    self.block_frames - b.acc.frames() as usize
-                }
-                _ => {
-                    self.push_block(t[k])?;
-                    let b = self.blocks.last().expect("a block exists");
-                    self.block_frames - b.acc.frames() as usize
-                }
-            };
-            let end = (k + room).min(frames.len());
-            let part = accumulate_par(&self.template, &frames[k..end])?;
+        use rayon::prelude::*;
+        let parts: Vec<Result<Accumulator<B>, CgError>> = frames
+            .par_iter()
+            .map(|f| {
+                let mut a = self.template.clone();
+                a.add_frame(f.particles, f.contacts)?;
+                Ok(a)
+            })
+            .collect();
+        for (&ti, part) in t.iter().zip(parts) {
+            let part = part?;
+            let start_new = self
+                .blocks
+                .last()
+                .is_none_or(|b| b.acc.frames() as usize >= self.block_frames);
+            if start_new {
+                self.push_block(ti)?;
+            }
             let b = self.blocks.last_mut().expect("a block exists");
             b.acc.merge(&part)?;
-            b.t_last = t[end - 1];
-            k = end;
+            b.t_last = ti;
         }
         Ok(())
     }
@@ -175,6 +179,45 @@ mod tests {
             .unwrap();
         }
         assert_eq!(b.frames(), 10);
+        let acc2 = Accumulator::new(
+            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
+            CgOptions {
+                apex: Apex::default(),
+                stress: StressSource::None,
+                rho_p: 2.5,
+            },
+        );
+        let mut c = BlockedAccumulator::new(acc2, 1, 4);
+        let refs: Vec<FrameRef> = frames
+            .iter()
+            .map(|f| FrameRef {
+                particles: f,
+                contacts: None,
+            })
+            .collect();
+        let t: Vec<f64> = (0..10).map(f64::from).collect();
+        c.add_batch(&t[..7], &refs[..7]).unwrap();
+        c.add_batch(&t[7..], &refs[7..]).unwrap();
+        assert_eq!(
+            (c.frames(), c.n_blocks(), c.block_frames()),
+            (10, b.n_blocks(), 4)
+        );
+        let all = SteadyWindow {
+            start: 0,
+            end: 9,
+            t_start: 0.0,
+            t_end: 9.0,
+            slope: 0.0,
+        };
+        let (fc, fb) = (
+            c.window(&all).unwrap().finish().unwrap(),
+            b.window(&all).unwrap().finish().unwrap(),
+        );
+        assert_eq!(
+            (fc.samples[5], fc.v_r[5], fc.sigma_s_rr[5]),
+            (fb.samples[5], fb.v_r[5], fb.sigma_s_rr[5])
+        );
+        assert_eq!(fc.v_r[5], -4.5);
         assert!(b.n_blocks() <= 4, "{} blocks", b.n_blocks());
         assert_eq!(b.block_frames(), 4);
         // Blocks now: [0-3], [4-7], [8-9]; a window 3..9 keeps the last two.
