@@ -650,6 +650,7 @@ fn run_analysis_end_to_end() {
             ..Default::default()
         },
     );
+    let mut batch = Vec::new();
     for k in 0..=240u64 {
         let t = k as f64 * 1e-3;
         let mut s = ParticleFrame {
@@ -673,7 +674,17 @@ fn run_analysis_end_to_end() {
                 col.push(0.0);
             }
         }
-        an.add_frame(&s, Some(&c)).unwrap();
+        // The first half frame by frame, the rest in parallel batches of 8.
+        if k < 120 {
+            an.add_frame(&s, Some(&c)).unwrap();
+        } else {
+            batch.push((s, c));
+            if batch.len() == 8 || k == 240 {
+                let refs: Vec<_> = batch.iter().map(|(p, c)| (p, Some(c))).collect();
+                an.add_batch(&refs).unwrap();
+                batch.clear();
+            }
+        }
     }
     let r = an.finish().unwrap();
     // Two identical seeds average to themselves with zero spread.
