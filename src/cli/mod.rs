@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 mod bench;
 mod bench_reader;
 mod inspect;
+mod bench_theory;
 mod scene_args;
 mod table2;
 mod theory;
