@@ -89,7 +89,8 @@ pub struct FlowFits {
     pub stress_ratio: StressRatioFit,
     /// sigma_rr(r1) / sigma_rr,max (Fig. 7).
     pub exit_stress: ExitStress,
-    /// mu = mu_s + a I over the profile's bins with I > 0.02 (Eq. 26), when there are enough.
+    /// mu = mu_s + a I (Eq. 26) over the profile's bins with I > 0.02 below the free-surface
+    /// layer, when there are enough.
     pub friction: Option<LinearFrictionFit>,
     /// phi = phi0 - c I (Eq. 27), when there are enough bins.
     pub solid_fraction: Option<SolidFractionFit>,
@@ -127,6 +128,23 @@ pub struct StaticAnalysis {
     pub stress_ratio: Option<StressRatioFit>,
     /// Frames averaged.
     pub frames_used: u64,
+}
+
+/// Eqs. 26-27 on a profile's bins with I > 0.02 below the free-surface boundary layer
+/// (r <= region.r_hi): the loose surface layer, where phi falls to zero over a few diameters,
+/// is not bulk material, while the exit bins carry the high-I data. `None` where fewer than 3
+/// bins qualify or the fit is refused.
+fn rheology_fits(
+    p: &CgFields,
+    region: CentralRegion,
+) -> (Option<LinearFrictionFit>, Option<SolidFractionFit>) {
+    let keep: Vec<usize> = (0..p.len()).filter(|&b| p.r[b] <= region.r_hi).collect();
+    let pick = |c: &[f64]| keep.iter().map(|&b| c[b]).collect::<Vec<f64>>();
+    let i = pick(&p.inertial_number);
+    (
+        fit_linear_friction(&i, &pick(&p.friction), I_MIN).ok(),
+        fit_solid_fraction(&i, &pick(&p.phi), I_MIN).ok(),
+    )
 }
 
 /// Mean grain mass (g) of a scene's size distribution, rho_p E(V_p): what a particle count is
@@ -296,8 +314,7 @@ impl RunAnalyzer {
         };
         let stress_ratio = fit_stress_ratio(&profile.r, &profile.stress_ratio, region)?;
         let exit_stress = exit_stress_fraction(&profile.r, &profile.sigma_rr, None, g.r1())?;
-        let friction = fit_linear_friction(&profile.inertial_number, &profile.friction, I_MIN).ok();
-        let solid_fraction = fit_solid_fraction(&profile.inertial_number, &profile.phi, I_MIN).ok();
+        let (friction, solid_fraction) = rheology_fits(&profile, region);
         let static_bed = match static_window(
             &series,
             steady_window.end,
@@ -379,8 +396,7 @@ pub fn average_seeds(
     let stress_ratio = fit_stress_ratio(&m.r, &m.stress_ratio, region)?;
     let se = (runs.len() > 1).then_some(profile.se.sigma_rr.as_slice());
     let exit_stress = exit_stress_fraction(&m.r, &m.sigma_rr, se, g.r1())?;
-    let friction = fit_linear_friction(&m.inertial_number, &m.friction, I_MIN).ok();
-    let solid_fraction = fit_solid_fraction(&m.inertial_number, &m.phi, I_MIN).ok();
+    let (friction, solid_fraction) = rheology_fits(m, region);
     let rates: Vec<f64> = runs.iter().map(|r| r.mdot.mdot).collect();
     let n = rates.len() as f64;
     let mdot = rates.iter().sum::<f64>() / n;

@@ -8,8 +8,8 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod bench_reader;
-mod inspect;
 mod bench_theory;
+mod inspect;
 mod scene_args;
 mod table2;
 mod theory;
