@@ -738,3 +738,143 @@ fn run_analysis_end_to_end() {
     );
     assert!(st.frames_used >= 40, "{}", st.frames_used);
 }
+
+/// The same short run analysed in memory and through LAMMPS-format files written by
+/// `io::DumpCustomWriter` / `DumpLocalWriter` and read back by `analyze_dumps`: identical
+/// results (the writers print shortest round-trip numbers). Also: a missing contact frame is
+/// named, and without contact files the per-atom stress columns are used.
+#[test]
+fn dumps_round_trip_matches_the_in_memory_analysis() {
+    use hopper_fit::cg::{AnalysisOptions, RunAnalyzer, analyze_dumps};
+    use hopper_fit::io::{DumpCustomWriter, DumpLocalWriter};
+    use hopper_fit::scene::{SceneOverrides, system};
+    let r_keep = 3.2;
+    let scene = system("S2")
+        .unwrap()
+        .with_overrides(&SceneOverrides {
+            d0: Some(2.0 * R1 * (0.5 * theta_w()).sin()),
+            r2: Some(r_keep),
+            l_y: Some(NY as f64 * LAT),
+            ..Default::default()
+        })
+        .unwrap();
+    let pool = frames(3, [0.0, 0.0]);
+    let m_grain = RHO_P * 4.0 / 3.0 * PI * RAD.powi(3);
+    // Thin each realisation to r < r_keep (dropping the synthetic wall contacts, j = 0, which
+    // LAMMPS files cannot hold: atom ids start at 1), then add a reservoir below the exit that loses 20
+    // grains per ms from frame 3 to frame 22.
+    let mut run = Vec::new();
+    for k in 0..30u64 {
+        let src = &pool[k as usize % pool.len()];
+        let keep: Vec<usize> = (0..src.frame.len())
+            .filter(|&i| src.frame.pos[i][0].hypot(src.frame.pos[i][2]) < r_keep)
+            .collect();
+        let mut f = ParticleFrame {
+            timestep: 1000 * k,
+            time: Some(k as f64 * 1e-3),
+            sim_box: src.frame.sim_box.clone(),
+            ..Default::default()
+        };
+        let pick = |v: &Vec<f64>| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        f.id = keep.iter().map(|&i| src.frame.id[i]).collect();
+        f.pos = keep.iter().map(|&i| src.frame.pos[i]).collect();
+        f.vel = Some(
+            keep.iter()
+                .map(|&i| src.frame.vel.as_ref().unwrap()[i])
+                .collect(),
+        );
+        f.radius = Some(pick(src.frame.radius.as_ref().unwrap()));
+        f.mass = Some(pick(src.frame.mass.as_ref().unwrap()));
+        for (name, col) in &src.frame.extra {
+            f.extra.insert(name.clone(), pick(col));
+        }
+        let ids: std::collections::HashSet<u64> = f.id.iter().copied().collect();
+        let c = ContactFrame {
+            timestep: f.timestep,
+            contacts: src
+                .contacts
+                .contacts
+                .iter()
+                .filter(|c| ids.contains(&c.i) && c.j != 0)
+                .copied()
+                .collect(),
+        };
+        let left = 20 * (k.clamp(3, 22) - 3);
+        let n_res = 2000 - left as usize + 4000 - f.id.len();
+        for q in 0..n_res {
+            f.id.push(1_000_000 + q as u64);
+            f.pos.push([0.0, 0.1, R1 - 0.5]);
+            f.vel.as_mut().unwrap().push([0.0; 3]);
+            f.radius.as_mut().unwrap().push(RAD);
+            f.mass.as_mut().unwrap().push(m_grain);
+            for col in f.extra.values_mut() {
+                col.push(0.0);
+            }
+        }
+        run.push((f, c));
+    }
+    // Local slopes over +-3 ms: the 19 ms discharge then has 14 interior points.
+    let opts = AnalysisOptions {
+        static_collect_s: Some(0.005),
+        window_rule: hopper_fit::cg::flow::WindowRule {
+            half_span_s: 0.003,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut an = RunAnalyzer::new(&scene, opts.clone());
+    for (f, c) in &run {
+        an.add_frame(f, Some(c)).unwrap();
+    }
+    let mem = an.finish().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dumps = tmp.path().join("run1/dumps");
+    std::fs::create_dir_all(&dumps).unwrap();
+    for (f, c) in &run {
+        let mut w =
+            DumpCustomWriter::create(dumps.join(format!("flow.{:010}.particles", f.timestep)))
+                .unwrap();
+        w.write_frame(f).unwrap();
+        w.finish().unwrap();
+        let mut w =
+            DumpLocalWriter::create(dumps.join(format!("flow.{:010}.contacts", f.timestep)))
+                .unwrap();
+        w.write_frame(c, &f.sim_box).unwrap();
+        w.finish().unwrap();
+    }
+    let pats = [
+        dumps.join("*.particles").display().to_string(),
+        dumps.join("*.contacts").display().to_string(),
+    ];
+    let files = analyze_dumps(&scene, &pats, &opts, 2).unwrap();
+    assert_eq!(files.runs.len(), 1);
+    let disk = &files.runs[0];
+    assert_eq!(disk.steady_window, mem.steady_window);
+    assert_eq!(disk.mdot.mdot, mem.mdot.mdot);
+    assert_eq!(disk.fits.velocity.a, mem.fits.velocity.a);
+    assert_eq!(disk.fits.stress_ratio.k, mem.fits.stress_ratio.k);
+    for b in 0..mem.profile.len() {
+        let (x, y) = (disk.profile.sigma_rr[b], mem.profile.sigma_rr[b]);
+        assert!(x == y || (x.is_nan() && y.is_nan()), "bin {b}: {x} vs {y}");
+    }
+    assert!(
+        (mem.mdot.mdot / (20_000.0 * m_grain) - 1.0).abs() < 0.02,
+        "{:?}",
+        mem.mdot
+    );
+    // Per-atom fall-back without contact files: same streaming part, contact part from c_sa.
+    let per_atom = analyze_dumps(&scene, &pats[..1], &opts, 1).unwrap();
+    assert!(matches!(
+        per_atom.options.stress,
+        StressSource::PerAtom { .. }
+    ));
+    assert!((per_atom.runs[0].fits.velocity.a - mem.fits.velocity.a).abs() < 1e-9);
+    // A missing contact frame is named.
+    std::fs::remove_file(dumps.join(format!("flow.{:010}.contacts", 5000))).unwrap();
+    let e = analyze_dumps(&scene, &pats, &opts, 1).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("no contact frame for the particle frame at timestep 5000"),
+        "{e}"
+    );
+}
