@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod analyze;
 mod bench;
 mod bench_reader;
 mod bench_theory;
@@ -38,6 +39,9 @@ pub enum Command {
     /// Evaluate the Savage or the mu-I model for a scene.
     #[command(subcommand, after_help = CONVENTIONS)]
     Theory(theory::TheoryCommand),
+    /// Analyse dumps of one system (one or many seeds): profiles, maps, A, k, mdot, mu(I).
+    #[command(after_help = CONVENTIONS)]
+    Analyze(analyze::AnalyzeArgs),
     /// Table II: A_savage recomputed from the geometry (--savage-only), or assembled from runs.
     #[command(after_help = CONVENTIONS)]
     Table2(table2::Table2Args),
@@ -53,6 +57,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Theory(c) => theory::run(c),
+        Command::Analyze(a) => analyze::run(a),
         Command::Table2(a) => table2::run(a),
         Command::Inspect(a) => inspect::run(a),
         Command::Bench(c) => bench::run(c),
