@@ -107,7 +107,8 @@ pub struct RunAnalysis {
     pub mdot: MassFlowRate,
     /// Radial profile averaged over the window.
     pub profile: CgFields,
-    /// 2-D map averaged over the window.
+    /// 2-D map averaged over the window; `None` when maps were off or no map block (of
+    /// coarser time resolution, see [`MAP_MAX_BLOCKS`]) lies wholly inside the window.
     pub map: Option<CgFields>,
     /// Fits on the profile.
     pub fits: FlowFits,
@@ -308,8 +309,14 @@ impl RunAnalyzer {
             },
         };
         profile.derive(acc.bins().layout(), &derive);
+        // Map blocks are coarser than profile blocks (MAP_MAX_BLOCKS): a short window in a
+        // long run may hold none of them; the run then has no map rather than no analysis.
         let map = match &self.map {
-            Some(m) => Some(m.window(&steady_window)?.fields(&derive)?),
+            Some(m) => match m.window(&steady_window) {
+                Ok(acc) => Some(acc.fields(&derive)?),
+                Err(CgError::NoFrames) => None,
+                Err(e) => return Err(e.into()),
+            },
             None => None,
         };
         let stress_ratio = fit_stress_ratio(&profile.r, &profile.stress_ratio, region)?;

@@ -33,7 +33,7 @@ pub enum DumpAnalysisError {
     #[error(transparent)]
     Read(#[from] ReadError),
     /// The analysis of a run failed.
-    #[error("run {run}: {source}")]
+    #[error("run {run}")]
     Analysis {
         /// The run's directory.
         run: String,
@@ -208,26 +208,35 @@ pub fn analyze_run_files(
         };
     let mut pending: Option<ContactFrame> = None;
     let mut analyzer = RunAnalyzer::new(scene, options.clone());
+    // Frames are coarse-grained in parallel batches (one rayon task per frame); a batch of a
+    // few frames per core bounds the memory held.
+    let batch_len = 2 * rayon::current_num_threads().max(1);
+    let mut batch: Vec<(crate::frame::ParticleFrame, Option<ContactFrame>)> =
+        Vec::with_capacity(batch_len);
+    let flush =
+        |analyzer: &mut RunAnalyzer,
+         batch: &mut Vec<(crate::frame::ParticleFrame, Option<ContactFrame>)>| {
+            let refs: Vec<_> = batch.iter().map(|(p, c)| (p, c.as_ref())).collect();
+            let r = analyzer.add_batch(&refs);
+            batch.clear();
+            r
+        };
     for frame in reader {
         let frame = frame?;
         let c = match &mut contacts {
             None => None,
             Some(it) => {
                 // Contact frames in timestep order: skip those of undumped particle steps.
-                loop {
-                    if pending.as_ref().is_none_or(|c| c.timestep < frame.timestep) {
-                        match it.next() {
-                            Some(c) => pending = Some(c?),
-                            None => {
-                                pending = None;
-                                break;
-                            }
+                while pending.as_ref().is_none_or(|c| c.timestep < frame.timestep) {
+                    match it.next() {
+                        Some(c) => pending = Some(c?),
+                        None => {
+                            pending = None;
+                            break;
                         }
-                    } else {
-                        break;
                     }
                 }
-                match &pending {
+                match pending.take() {
                     Some(c) if c.timestep == frame.timestep => Some(c),
                     _ => {
                         return Err(DumpAnalysisError::Input(format!(
@@ -239,8 +248,12 @@ pub fn analyze_run_files(
                 }
             }
         };
-        analyzer.add_frame(&frame, c).map_err(wrap)?;
+        batch.push((frame, c));
+        if batch.len() == batch_len {
+            flush(&mut analyzer, &mut batch).map_err(wrap)?;
+        }
     }
+    flush(&mut analyzer, &mut batch).map_err(wrap)?;
     let series = match &files.counts {
         Some(p) => Some(read_count_series(p, scene)?),
         None => None,

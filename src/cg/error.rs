@@ -40,6 +40,6 @@ pub enum CgError {
     #[error("cannot merge accumulators: {0}")]
     LayoutMismatch(String),
     /// Nothing was accumulated.
-    #[error("no frames were accumulated")]
+    #[error("no frames were accumulated (none inside the window?)")]
     NoFrames,
 }
