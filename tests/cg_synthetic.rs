@@ -551,6 +551,11 @@ fn missing_columns_and_contacts_are_named() {
     );
     let e = per_atom.add_frame(&s.frame, None).unwrap_err();
     assert!(e.to_string().contains("c_x[1]"), "{e}");
+    let mut bad = s.contacts.clone();
+    bad.timestep = s.frame.timestep;
+    bad.contacts[0].i = 987_654;
+    let e = acc.add_frame(&s.frame, Some(&bad)).unwrap_err();
+    assert!(e.to_string().contains("atom 987654 absent"), "{e}");
     s.frame.radius = None;
     let e = acc.add_frame(&s.frame, Some(&s.contacts)).unwrap_err();
     assert!(e.to_string().contains("radius"), "{e}");
@@ -609,4 +614,267 @@ fn throughput_one_thread_and_all() {
             );
         }
     }
+}
+
+/// A whole run through `RunAnalyzer`: the synthetic field in every frame, plus a reservoir of
+/// grains below the exit (outside every bin) whose number follows the protocol: closed until
+/// 40 ms, then a discharge rising to 20 000 grains/s with a 10 ms time constant, closed again
+/// at 180 ms, static until 240 ms.
+#[test]
+fn run_analysis_end_to_end() {
+    use hopper_fit::cg::{AnalysisOptions, RunAnalyzer};
+    use hopper_fit::scene::{SceneOverrides, system};
+    let scene = system("S2")
+        .unwrap()
+        .with_overrides(&SceneOverrides {
+            d0: Some(2.0 * R1 * (0.5 * theta_w()).sin()),
+            r2: Some(R_TOP),
+            l_y: Some(NY as f64 * LAT),
+            ..Default::default()
+        })
+        .unwrap();
+    assert!((scene.geometry.r1() - R1).abs() < 1e-12);
+    let pool = frames(6, [0.0, 0.0]);
+    let max_lattice = pool.iter().map(|p| p.frame.len()).max().unwrap();
+    let m_grain = RHO_P * 4.0 / 3.0 * PI * RAD.powi(3);
+    let (rate, tau, t_open, t_close) = (20_000.0, 0.01, 0.04, 0.18);
+    let n0 = 6000.0;
+    let discharged = |t: f64| -> f64 {
+        let s = (t.min(t_close) - t_open).max(0.0);
+        (rate * (s - tau * (1.0 - (-s / tau).exp()))).floor()
+    };
+    let mut an = RunAnalyzer::new(
+        &scene,
+        AnalysisOptions {
+            maps: false,
+            ..Default::default()
+        },
+    );
+    let mut batch = Vec::new();
+    for k in 0..=240u64 {
+        let t = k as f64 * 1e-3;
+        let mut s = ParticleFrame {
+            ..pool[k as usize % pool.len()].frame.clone()
+        };
+        let mut c = pool[k as usize % pool.len()].contacts.clone();
+        s.timestep = 1000 * k;
+        s.time = Some(t);
+        c.timestep = s.timestep;
+        // Pad the reservoir so that the total count depends only on the discharge (the pool's
+        // lattice realisations hold slightly different numbers of grains).
+        let n_res = (n0 - discharged(t)) as usize + max_lattice - s.len();
+        let first = 1_000_000u64;
+        for q in 0..n_res {
+            s.id.push(first + q as u64);
+            s.pos.push([0.0, 0.1, R1 - 0.5]);
+            s.vel.as_mut().unwrap().push([0.0; 3]);
+            s.radius.as_mut().unwrap().push(RAD);
+            s.mass.as_mut().unwrap().push(m_grain);
+            for col in s.extra.values_mut() {
+                col.push(0.0);
+            }
+        }
+        // The first half frame by frame, the rest in parallel batches of 8.
+        if k < 120 {
+            an.add_frame(&s, Some(&c)).unwrap();
+        } else {
+            batch.push((s, c));
+            if batch.len() == 8 || k == 240 {
+                let refs: Vec<_> = batch.iter().map(|(p, c)| (p, Some(c))).collect();
+                an.add_batch(&refs).unwrap();
+                batch.clear();
+            }
+        }
+    }
+    let r = an.finish().unwrap();
+    // Two identical seeds average to themselves with zero spread.
+    let avg = hopper_fit::cg::average_seeds(&scene, &[r.clone(), r.clone()]).unwrap();
+    assert_eq!((avg.runs, avg.mdot, avg.mdot_se), (2, r.mdot.mdot, 0.0));
+    assert!((avg.fits.velocity.a - r.fits.velocity.a).abs() < 1e-9);
+    assert!(avg.static_profile.is_some());
+    let w = r.steady_window;
+    eprintln!(
+        "window {:.3}-{:.3} s, mdot {:.4} +- {:.4} g/s, A {:.3} +- {:.3}, k {:.4}",
+        w.t_start,
+        w.t_end,
+        r.mdot.mdot,
+        r.mdot.se,
+        r.fits.velocity.a,
+        r.fits.velocity.a_se,
+        r.fits.stress_ratio.k
+    );
+    // The rate is within 10 % of steady 23 ms after opening; local fits span +-10 ms.
+    assert!(
+        w.t_start > t_open + 0.015 && w.t_start < t_open + 0.06,
+        "{w:?}"
+    );
+    assert!(w.t_end < t_close && w.t_end > t_close - 0.03, "{w:?}");
+    let deficit = (-(w.t_start - t_open) / tau).exp();
+    assert!(
+        (r.mdot.mdot / (rate * m_grain) - 1.0).abs() < deficit + 0.01,
+        "{:?}",
+        r.mdot
+    );
+    assert_eq!(r.frames_used as usize, w.end - w.start + 1);
+    assert!(
+        (r.fits.velocity.a - A).abs() < 4.0 * r.fits.velocity.a_se,
+        "{:?}",
+        r.fits.velocity
+    );
+    let want = PHI_TRUE * RHO_P * SIGMA_V * SIGMA_V;
+    let k_expected = (K * 1500.0 + want) / (1500.0 + want);
+    assert!((r.fits.stress_ratio.k / k_expected - 1.0).abs() < 0.01);
+    // sigma_rr = 1000 + 100 r grows with r, so the exit bin is the smallest.
+    let e = &r.fits.exit_stress;
+    assert!(
+        (e.fraction - sigma_rr_true(R1 + 0.05) / sigma_rr_true(e.r_max)).abs() < 0.03,
+        "{e:?}"
+    );
+    let st = r.static_bed.expect("static bed after closing");
+    assert!(
+        st.window.t_start > t_close && (st.window.t_end - 0.24).abs() < 1e-9,
+        "{:?}",
+        st.window
+    );
+    assert!(st.frames_used >= 40, "{}", st.frames_used);
+}
+
+/// The same short run analysed in memory and through LAMMPS-format files written by
+/// `io::DumpCustomWriter` / `DumpLocalWriter` and read back by `analyze_dumps`: identical
+/// results (the writers print shortest round-trip numbers). Also: a missing contact frame is
+/// named, and without contact files the per-atom stress columns are used.
+#[test]
+fn dumps_round_trip_matches_the_in_memory_analysis() {
+    use hopper_fit::cg::{AnalysisOptions, RunAnalyzer, analyze_dumps};
+    use hopper_fit::io::{DumpCustomWriter, DumpLocalWriter};
+    use hopper_fit::scene::{SceneOverrides, system};
+    let r_keep = 3.2;
+    let scene = system("S2")
+        .unwrap()
+        .with_overrides(&SceneOverrides {
+            d0: Some(2.0 * R1 * (0.5 * theta_w()).sin()),
+            r2: Some(r_keep),
+            l_y: Some(NY as f64 * LAT),
+            ..Default::default()
+        })
+        .unwrap();
+    let pool = frames(3, [0.0, 0.0]);
+    let m_grain = RHO_P * 4.0 / 3.0 * PI * RAD.powi(3);
+    // Thin each realisation to r < r_keep (dropping the synthetic wall contacts, j = 0, which
+    // LAMMPS files cannot hold: atom ids start at 1), then add a reservoir below the exit that loses 20
+    // grains per ms from frame 3 to frame 22.
+    let mut run = Vec::new();
+    for k in 0..30u64 {
+        let src = &pool[k as usize % pool.len()];
+        let keep: Vec<usize> = (0..src.frame.len())
+            .filter(|&i| src.frame.pos[i][0].hypot(src.frame.pos[i][2]) < r_keep)
+            .collect();
+        let mut f = ParticleFrame {
+            timestep: 1000 * k,
+            time: Some(k as f64 * 1e-3),
+            sim_box: src.frame.sim_box.clone(),
+            ..Default::default()
+        };
+        let pick = |v: &Vec<f64>| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        f.id = keep.iter().map(|&i| src.frame.id[i]).collect();
+        f.pos = keep.iter().map(|&i| src.frame.pos[i]).collect();
+        f.vel = Some(
+            keep.iter()
+                .map(|&i| src.frame.vel.as_ref().unwrap()[i])
+                .collect(),
+        );
+        f.radius = Some(pick(src.frame.radius.as_ref().unwrap()));
+        f.mass = Some(pick(src.frame.mass.as_ref().unwrap()));
+        for (name, col) in &src.frame.extra {
+            f.extra.insert(name.clone(), pick(col));
+        }
+        let ids: std::collections::HashSet<u64> = f.id.iter().copied().collect();
+        let c = ContactFrame {
+            timestep: f.timestep,
+            contacts: src
+                .contacts
+                .contacts
+                .iter()
+                .filter(|c| ids.contains(&c.i) && c.j != 0)
+                .copied()
+                .collect(),
+        };
+        let left = 20 * (k.clamp(3, 22) - 3);
+        let n_res = 2000 - left as usize + 4000 - f.id.len();
+        for q in 0..n_res {
+            f.id.push(1_000_000 + q as u64);
+            f.pos.push([0.0, 0.1, R1 - 0.5]);
+            f.vel.as_mut().unwrap().push([0.0; 3]);
+            f.radius.as_mut().unwrap().push(RAD);
+            f.mass.as_mut().unwrap().push(m_grain);
+            for col in f.extra.values_mut() {
+                col.push(0.0);
+            }
+        }
+        run.push((f, c));
+    }
+    // Local slopes over +-3 ms: the 19 ms discharge then has 14 interior points.
+    let opts = AnalysisOptions {
+        static_collect_s: Some(0.005),
+        window_rule: hopper_fit::cg::flow::WindowRule {
+            half_span_s: 0.003,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let mut an = RunAnalyzer::new(&scene, opts.clone());
+    for (f, c) in &run {
+        an.add_frame(f, Some(c)).unwrap();
+    }
+    let mem = an.finish().unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let dumps = tmp.path().join("run1/dumps");
+    std::fs::create_dir_all(&dumps).unwrap();
+    for (f, c) in &run {
+        let mut w =
+            DumpCustomWriter::create(dumps.join(format!("flow.{:010}.particles", f.timestep)))
+                .unwrap();
+        w.write_frame(f).unwrap();
+        w.finish().unwrap();
+        let mut w =
+            DumpLocalWriter::create(dumps.join(format!("flow.{:010}.contacts", f.timestep)))
+                .unwrap();
+        w.write_frame(c, &f.sim_box).unwrap();
+        w.finish().unwrap();
+    }
+    let pats = [
+        dumps.join("*.particles").display().to_string(),
+        dumps.join("*.contacts").display().to_string(),
+    ];
+    let files = analyze_dumps(&scene, &pats, &opts, 2).unwrap();
+    assert_eq!(files.runs.len(), 1);
+    let disk = &files.runs[0];
+    assert_eq!(disk.steady_window, mem.steady_window);
+    assert_eq!(disk.mdot.mdot, mem.mdot.mdot);
+    assert_eq!(disk.fits.velocity.a, mem.fits.velocity.a);
+    assert_eq!(disk.fits.stress_ratio.k, mem.fits.stress_ratio.k);
+    for b in 0..mem.profile.len() {
+        let (x, y) = (disk.profile.sigma_rr[b], mem.profile.sigma_rr[b]);
+        assert!(x == y || (x.is_nan() && y.is_nan()), "bin {b}: {x} vs {y}");
+    }
+    assert!(
+        (mem.mdot.mdot / (20_000.0 * m_grain) - 1.0).abs() < 0.02,
+        "{:?}",
+        mem.mdot
+    );
+    // Per-atom fall-back without contact files: same streaming part, contact part from c_sa.
+    let per_atom = analyze_dumps(&scene, &pats[..1], &opts, 1).unwrap();
+    assert!(matches!(
+        per_atom.options.stress,
+        StressSource::PerAtom { .. }
+    ));
+    assert!((per_atom.runs[0].fits.velocity.a - mem.fits.velocity.a).abs() < 1e-9);
+    // A missing contact frame is named.
+    std::fs::remove_file(dumps.join(format!("flow.{:010}.contacts", 5000))).unwrap();
+    let e = analyze_dumps(&scene, &pats, &opts, 1).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("no contact frame for the particle frame at timestep 5000"),
+        "{e}"
+    );
 }

@@ -1,0 +1,439 @@
+//! One run from frames to fitted constants, in one streaming pass: the count series, profiles
+//! and maps accumulated in time blocks; after the last frame the steady window is detected,
+//! the blocks inside it averaged, and A, k, the exit-stress fraction and the mu-I laws fitted;
+//! the static bed after the orifice closes is analysed the same way.
+
+use serde::Serialize;
+
+use super::CgError;
+use super::accumulate::{Accumulator, CgOptions, FrameRef, StressSource};
+use super::bins::{Binning, GridBins, RadialBins};
+use super::fields::{CgFields, DeriveOptions, ShearRate};
+use super::flow::{
+    CountSeries, MassFlowRate, SteadyWindow, WindowRule, detect_steady_window, mass_flow_rate,
+    static_window,
+};
+use super::polar::Apex;
+use super::window::BlockedAccumulator;
+use crate::fit::{
+    CentralRegion, ExitStress, FitError, I_MIN, LinearFrictionFit, SolidFractionFit,
+    StressRatioFit, VelocityFit, exit_stress_fraction, fit_linear_friction, fit_solid_fraction,
+    fit_stress_ratio, fit_velocity_constant,
+};
+use crate::frame::{ContactFrame, ParticleFrame};
+use crate::scene::HopperScene;
+
+/// Why a run could not be analysed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AnalysisError {
+    /// Coarse-graining failed.
+    #[error(transparent)]
+    Cg(#[from] CgError),
+    /// A fit or the window detection failed.
+    #[error(transparent)]
+    Fit(#[from] FitError),
+}
+
+/// Which shear rate enters the inertial number of the profiles.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum ShearRateChoice {
+    /// From the measured velocity gradient ([`ShearRate::Measured`]).
+    Measured,
+    /// gamma_dot = 2 A / r^2 with the run's fitted A.
+    FittedA,
+}
+
+/// Options of a run analysis.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct AnalysisOptions {
+    /// Apex of the wedge in simulation coordinates.
+    pub apex: Apex,
+    /// Source of the contact stress.
+    pub stress: StressSource,
+    /// Frames per time block (the window snaps to block boundaries).
+    pub block_frames: usize,
+    /// Rule of the steady window; its `min_discharged_mass` is raised to 100 grains if lower.
+    pub window_rule: WindowRule,
+    /// Blocks of the batch-means error of mdot.
+    pub mdot_blocks: usize,
+    /// Also build 2-D maps.
+    pub maps: bool,
+    /// Shear rate of the inertial number.
+    pub shear_rate: ShearRateChoice,
+    /// Length (s) of the static-bed collection at the end of the closed phase (paper 0.05 s);
+    /// `None` takes the scene's `protocol.collect_static_s`.
+    pub static_collect_s: Option<f64>,
+}
+
+impl Default for AnalysisOptions {
+    fn default() -> Self {
+        Self {
+            apex: Apex::default(),
+            stress: StressSource::Contacts,
+            block_frames: 1,
+            window_rule: WindowRule::default(),
+            mdot_blocks: 20,
+            maps: true,
+            shear_rate: ShearRateChoice::Measured,
+            static_collect_s: None,
+        }
+    }
+}
+
+/// The fits of a flowing window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlowFits {
+    /// A from v_r = -A/r (Eq. 4).
+    pub velocity: VelocityFit,
+    /// Level of k in the central region.
+    pub stress_ratio: StressRatioFit,
+    /// sigma_rr(r1) / sigma_rr,max (Fig. 7).
+    pub exit_stress: ExitStress,
+    /// mu = mu_s + a I (Eq. 26) over the profile's bins with I > 0.02 below the free-surface
+    /// layer, when there are enough.
+    pub friction: Option<LinearFrictionFit>,
+    /// phi = phi0 - c I (Eq. 27), when there are enough bins.
+    pub solid_fraction: Option<SolidFractionFit>,
+}
+
+/// Everything measured on one run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunAnalysis {
+    /// N(t) and M(t).
+    pub series: CountSeries,
+    /// The steady discharge window.
+    pub steady_window: SteadyWindow,
+    /// mdot over it.
+    pub mdot: MassFlowRate,
+    /// Radial profile averaged over the window.
+    pub profile: CgFields,
+    /// 2-D map averaged over the window; `None` when maps were off or no map block (of
+    /// coarser time resolution, see [`MAP_MAX_BLOCKS`]) lies wholly inside the window.
+    pub map: Option<CgFields>,
+    /// Fits on the profile.
+    pub fits: FlowFits,
+    /// Frames inside the steady window that were averaged.
+    pub frames_used: u64,
+    /// Static bed after closing, when the run has one.
+    pub static_bed: Option<StaticAnalysis>,
+}
+
+/// The static bed (paper Fig. 8): zero flow, stress compared with Eq. 20.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StaticAnalysis {
+    /// Window.
+    pub window: SteadyWindow,
+    /// Radial profile.
+    pub profile: CgFields,
+    /// Level of k in the central region (paper: k = 1.21).
+    pub stress_ratio: Option<StressRatioFit>,
+    /// Frames averaged.
+    pub frames_used: u64,
+}
+
+/// Eqs. 26-27 on a profile's bins with I > 0.02 below the free-surface boundary layer
+/// (r <= region.r_hi): the loose surface layer, where phi falls to zero over a few diameters,
+/// is not bulk material, while the exit bins carry the high-I data. `None` where fewer than 3
+/// bins qualify or the fit is refused.
+fn rheology_fits(
+    p: &CgFields,
+    region: CentralRegion,
+) -> (Option<LinearFrictionFit>, Option<SolidFractionFit>) {
+    let keep: Vec<usize> = (0..p.len()).filter(|&b| p.r[b] <= region.r_hi).collect();
+    let pick = |c: &[f64]| keep.iter().map(|&b| c[b]).collect::<Vec<f64>>();
+    let i = pick(&p.inertial_number);
+    (
+        fit_linear_friction(&i, &pick(&p.friction), I_MIN).ok(),
+        fit_solid_fraction(&i, &pick(&p.phi), I_MIN).ok(),
+    )
+}
+
+/// Mean grain mass (g) of a scene's size distribution, rho_p E(V_p): what a particle count is
+/// converted to mass with when a file records counts only.
+pub fn mean_grain_mass(scene: &HopperScene) -> f64 {
+    scene.particles.rho_p * scene.particles.mean_volume()
+}
+
+/// Most time blocks kept for profiles (a profile accumulator is ~50 kB at full scale).
+pub const PROFILE_MAX_BLOCKS: usize = 1024;
+/// Most time blocks kept for maps (a map accumulator is ~7 MB at full scale).
+pub const MAP_MAX_BLOCKS: usize = 16;
+
+/// Streams the frames of one run; call [`RunAnalyzer::finish`] after the last.
+#[derive(Debug, Clone)]
+pub struct RunAnalyzer {
+    scene: HopperScene,
+    options: AnalysisOptions,
+    series: CountSeries,
+    profile: BlockedAccumulator<RadialBins>,
+    map: Option<BlockedAccumulator<GridBins>>,
+}
+
+impl RunAnalyzer {
+    /// For a scene: annular bins of height d_p from r1 to r2' + d_p, squares of side d_p.
+    pub fn new(scene: &HopperScene, options: AnalysisOptions) -> Self {
+        let cg = CgOptions {
+            apex: options.apex,
+            stress: options.stress.clone(),
+            rho_p: scene.particles.rho_p,
+        };
+        let profile = BlockedAccumulator::new(
+            Accumulator::new(RadialBins::for_scene(scene), cg.clone()),
+            options.block_frames,
+            PROFILE_MAX_BLOCKS,
+        );
+        let map = options.maps.then(|| {
+            BlockedAccumulator::new(
+                Accumulator::new(GridBins::for_scene(scene), cg),
+                options.block_frames,
+                MAP_MAX_BLOCKS,
+            )
+        });
+        Self {
+            scene: scene.clone(),
+            options,
+            series: CountSeries::default(),
+            profile,
+            map,
+        }
+    }
+
+    /// Adds a frame (in time order) with its contacts when the stress source needs them.
+    pub fn add_frame(
+        &mut self,
+        particles: &ParticleFrame,
+        contacts: Option<&ContactFrame>,
+    ) -> Result<(), AnalysisError> {
+        let before = self.series.len();
+        self.series
+            .push_frame(particles, self.scene.dt, mean_grain_mass(&self.scene));
+        let t = self.series.t[before];
+        if before > 0 && t <= self.series.t[before - 1] {
+            return Err(FitError::Invalid {
+                what: "run analysis",
+                detail: format!(
+                    "frame at timestep {} (t = {t} s) is not after the previous one",
+                    particles.timestep
+                ),
+            }
+            .into());
+        }
+        let f = FrameRef {
+            particles,
+            contacts,
+        };
+        self.profile.add_frame(t, f)?;
+        if let Some(m) = &mut self.map {
+            m.add_frame(t, f)?;
+        }
+        Ok(())
+    }
+
+    /// Adds a batch of frames (in time order) with their contacts, coarse-grained in parallel
+    /// (one rayon task per frame).
+    pub fn add_batch(
+        &mut self,
+        frames: &[(&ParticleFrame, Option<&ContactFrame>)],
+    ) -> Result<(), AnalysisError> {
+        let mut t = Vec::with_capacity(frames.len());
+        for (p, _) in frames {
+            let before = self.series.len();
+            self.series
+                .push_frame(p, self.scene.dt, mean_grain_mass(&self.scene));
+            let ti = self.series.t[before];
+            if before > 0 && ti <= self.series.t[before - 1] {
+                return Err(FitError::Invalid {
+                    what: "run analysis",
+                    detail: format!(
+                        "frame at timestep {} (t = {ti} s) is not after the previous one",
+                        p.timestep
+                    ),
+                }
+                .into());
+            }
+            t.push(ti);
+        }
+        let refs: Vec<FrameRef> = frames
+            .iter()
+            .map(|(p, c)| FrameRef {
+                particles: p,
+                contacts: *c,
+            })
+            .collect();
+        self.profile.add_batch(&t, &refs)?;
+        if let Some(m) = &mut self.map {
+            m.add_batch(&t, &refs)?;
+        }
+        Ok(())
+    }
+
+    /// Detects the windows from the frames' own count series and fits.
+    pub fn finish(self) -> Result<RunAnalysis, AnalysisError> {
+        self.finish_with_series(None)
+    }
+
+    /// As [`finish`](Self::finish), but the windows and mdot come from `series` when given
+    /// (e.g. a `fix ave/time` count file, finer than the dumps); the frames are then averaged
+    /// over the blocks that fall inside the windows found there.
+    pub fn finish_with_series(
+        self,
+        series: Option<CountSeries>,
+    ) -> Result<RunAnalysis, AnalysisError> {
+        let scene = &self.scene;
+        let own = &self.series;
+        let series = match series {
+            Some(s) => CountSeries::new(s.t, s.n, s.mass)?,
+            None => CountSeries::new(own.t.clone(), own.n.clone(), own.mass.clone())?,
+        };
+        let mut rule = self.options.window_rule;
+        rule.min_discharged_mass = rule.min_discharged_mass.max(100.0 * mean_grain_mass(scene));
+        let steady_window = detect_steady_window(&series, &rule)?;
+        let mdot = mass_flow_rate(&series, &steady_window, self.options.mdot_blocks)?;
+        let g = &scene.geometry;
+        let d_p = scene.particles.d_p;
+        let derive = DeriveOptions {
+            d_p,
+            rho_p: scene.particles.rho_p,
+            shear_rate: ShearRate::Measured,
+        };
+        let acc = self.profile.window(&steady_window)?;
+        let frames_used = acc.frames();
+        let mut profile = acc.fields(&derive)?;
+        let region = CentralRegion::between_boundary_layers(g.r1(), g.r2, d_p);
+        let velocity = fit_velocity_constant(&profile.r, &profile.v_r, region)?;
+        let derive = match self.options.shear_rate {
+            ShearRateChoice::Measured => derive,
+            ShearRateChoice::FittedA => DeriveOptions {
+                shear_rate: ShearRate::FromA(velocity.a),
+                ..derive
+            },
+        };
+        profile.derive(acc.bins().layout(), &derive);
+        // Map blocks are coarser than profile blocks (MAP_MAX_BLOCKS): a short window in a
+        // long run may hold none of them; the run then has no map rather than no analysis.
+        let map = match &self.map {
+            Some(m) => match m.window(&steady_window) {
+                Ok(acc) => Some(acc.fields(&derive)?),
+                Err(CgError::NoFrames) => None,
+                Err(e) => return Err(e.into()),
+            },
+            None => None,
+        };
+        let stress_ratio = fit_stress_ratio(&profile.r, &profile.stress_ratio, region)?;
+        let exit_stress = exit_stress_fraction(&profile.r, &profile.sigma_rr, None, g.r1())?;
+        let (friction, solid_fraction) = rheology_fits(&profile, region);
+        let static_bed = match static_window(
+            &series,
+            steady_window.end,
+            self.options
+                .static_collect_s
+                .or(Some(scene.protocol.collect_static_s)),
+        ) {
+            Ok(w) => match self.profile.window(&w) {
+                Ok(acc) => {
+                    let p = acc.fields(&DeriveOptions {
+                        shear_rate: ShearRate::Measured,
+                        ..derive
+                    })?;
+                    Some(StaticAnalysis {
+                        window: w,
+                        stress_ratio: fit_stress_ratio(&p.r, &p.stress_ratio, region).ok(),
+                        frames_used: acc.frames(),
+                        profile: p,
+                    })
+                }
+                Err(CgError::NoFrames) => None,
+                Err(e) => return Err(e.into()),
+            },
+            Err(_) => None,
+        };
+        Ok(RunAnalysis {
+            series,
+            steady_window,
+            mdot,
+            profile,
+            map,
+            fits: FlowFits {
+                velocity,
+                stress_ratio,
+                exit_stress,
+                friction,
+                solid_fraction,
+            },
+            frames_used,
+            static_bed,
+        })
+    }
+}
+
+/// Several runs (seeds) of one system combined as the paper does: profiles averaged bin by
+/// bin with standard errors over the runs, the constants fitted to the mean profile, mdot the
+/// mean of the runs' rates.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SeedAverage {
+    /// Mean profile and its standard errors.
+    pub profile: super::RunAverage,
+    /// Fits on the mean profile (the exit-stress fraction with the run-to-run errors).
+    pub fits: FlowFits,
+    /// Mean mdot over the runs (g/s).
+    pub mdot: f64,
+    /// Its standard error: std / sqrt(n) over the runs, or the batch-means error of the only
+    /// run.
+    pub mdot_se: f64,
+    /// Runs combined.
+    pub runs: usize,
+    /// Frames averaged over all runs.
+    pub frames_used: u64,
+    /// Mean static-bed profile over the runs that have one.
+    pub static_profile: Option<super::RunAverage>,
+}
+
+/// Combines runs of one scene (same bins). Refuses an empty list.
+pub fn average_seeds(
+    scene: &HopperScene,
+    runs: &[RunAnalysis],
+) -> Result<SeedAverage, AnalysisError> {
+    let profiles: Vec<CgFields> = runs.iter().map(|r| r.profile.clone()).collect();
+    let profile = super::average_runs(&profiles)?;
+    let g = &scene.geometry;
+    let d_p = scene.particles.d_p;
+    let region = CentralRegion::between_boundary_layers(g.r1(), g.r2, d_p);
+    let m = &profile.mean;
+    let velocity = fit_velocity_constant(&m.r, &m.v_r, region)?;
+    let stress_ratio = fit_stress_ratio(&m.r, &m.stress_ratio, region)?;
+    let se = (runs.len() > 1).then_some(profile.se.sigma_rr.as_slice());
+    let exit_stress = exit_stress_fraction(&m.r, &m.sigma_rr, se, g.r1())?;
+    let (friction, solid_fraction) = rheology_fits(m, region);
+    let rates: Vec<f64> = runs.iter().map(|r| r.mdot.mdot).collect();
+    let n = rates.len() as f64;
+    let mdot = rates.iter().sum::<f64>() / n;
+    let mdot_se = if runs.len() > 1 {
+        (rates.iter().map(|r| (r - mdot).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+    } else {
+        runs[0].mdot.se
+    };
+    let statics: Vec<CgFields> = runs
+        .iter()
+        .filter_map(|r| r.static_bed.as_ref().map(|s| s.profile.clone()))
+        .collect();
+    let static_profile = if statics.is_empty() {
+        None
+    } else {
+        Some(super::average_runs(&statics)?)
+    };
+    Ok(SeedAverage {
+        profile,
+        fits: FlowFits {
+            velocity,
+            stress_ratio,
+            exit_stress,
+            friction,
+            solid_fraction,
+        },
+        mdot,
+        mdot_se,
+        runs: runs.len(),
+        frames_used: runs.iter().map(|r| r.frames_used).sum(),
+        static_profile,
+    })
+}

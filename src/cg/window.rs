@@ -1,0 +1,241 @@
+//! Accumulation in time blocks, so that the averaging window can be chosen after the frames
+//! have been read (it is detected from the whole count series) without keeping the frames:
+//! one pass, memory one accumulator per block.
+
+use super::CgError;
+use super::accumulate::{Accumulator, FrameRef};
+use super::bins::Binning;
+use super::flow::SteadyWindow;
+
+/// Accumulators over consecutive blocks of `block_frames` frames, each with its time span.
+/// When there would be more than `max_blocks` blocks, neighbouring blocks are merged pairwise
+/// and the block length doubles, so memory stays below `max_blocks` accumulators however long
+/// the run; the window then snaps to the coarser blocks.
+#[derive(Debug, Clone)]
+pub struct BlockedAccumulator<B: Binning> {
+    template: Accumulator<B>,
+    block_frames: usize,
+    max_blocks: usize,
+    blocks: Vec<Block<B>>,
+}
+
+#[derive(Debug, Clone)]
+struct Block<B: Binning> {
+    t_first: f64,
+    t_last: f64,
+    acc: Accumulator<B>,
+}
+
+impl<B: Binning + PartialEq> BlockedAccumulator<B> {
+    /// Empty, with blocks of `block_frames` frames (at least 1) cloned from `template`, at
+    /// most `max_blocks` (at least 2) blocks.
+    pub fn new(template: Accumulator<B>, block_frames: usize, max_blocks: usize) -> Self {
+        Self {
+            template,
+            block_frames: block_frames.max(1),
+            max_blocks: max_blocks.max(2),
+            blocks: Vec::new(),
+        }
+    }
+
+    /// Frames per block now.
+    pub fn block_frames(&self) -> usize {
+        self.block_frames
+    }
+
+    /// Blocks held now.
+    pub fn n_blocks(&self) -> usize {
+        self.blocks.len()
+    }
+
+    fn push_block(&mut self, t: f64) -> Result<(), CgError> {
+        if self.blocks.len() == self.max_blocks {
+            let old = std::mem::take(&mut self.blocks);
+            let mut it = old.into_iter();
+            while let Some(mut a) = it.next() {
+                if let Some(b) = it.next() {
+                    a.acc.merge(&b.acc)?;
+                    a.t_last = b.t_last;
+                }
+                self.blocks.push(a);
+            }
+            self.block_frames *= 2;
+            // The last block may now have room again.
+            if let Some(b) = self.blocks.last() {
+                if (b.acc.frames() as usize) < self.block_frames {
+                    return Ok(());
+                }
+            }
+        }
+        self.blocks.push(Block {
+            t_first: t,
+            t_last: t,
+            acc: self.template.clone(),
+        });
+        Ok(())
+    }
+
+    /// Adds a frame taken at time `t` (frames in time order).
+    pub fn add_frame(&mut self, t: f64, frame: FrameRef<'_>) -> Result<(), CgError> {
+        let start_new = self
+            .blocks
+            .last()
+            .is_none_or(|b| b.acc.frames() as usize >= self.block_frames);
+        if start_new {
+            self.push_block(t)?;
+        }
+        let b = self.blocks.last_mut().expect("a block exists");
+        b.acc.add_frame(frame.particles, frame.contacts)?;
+        b.t_last = t;
+        Ok(())
+    }
+
+    /// Adds a batch of frames (times `t`, in order) in parallel: each frame is accumulated on
+    /// its own by a rayon worker, and the results are merged into the blocks in order.
+    pub fn add_batch(&mut self, t: &[f64], frames: &[FrameRef<'_>]) -> Result<(), CgError> {
+        use rayon::prelude::*;
+        let parts: Vec<Result<Accumulator<B>, CgError>> = frames
+            .par_iter()
+            .map(|f| {
+                let mut a = self.template.clone();
+                a.add_frame(f.particles, f.contacts)?;
+                Ok(a)
+            })
+            .collect();
+        for (&ti, part) in t.iter().zip(parts) {
+            let part = part?;
+            let start_new = self
+                .blocks
+                .last()
+                .is_none_or(|b| b.acc.frames() as usize >= self.block_frames);
+            if start_new {
+                self.push_block(ti)?;
+            }
+            let b = self.blocks.last_mut().expect("a block exists");
+            b.acc.merge(&part)?;
+            b.t_last = ti;
+        }
+        Ok(())
+    }
+
+    /// Frames accumulated in all blocks.
+    pub fn frames(&self) -> u64 {
+        self.blocks.iter().map(|b| b.acc.frames()).sum()
+    }
+
+    /// Merges the blocks that lie wholly inside the window; refuses a window with none.
+    pub fn window(&self, w: &SteadyWindow) -> Result<Accumulator<B>, CgError> {
+        let mut out = self.template.clone();
+        for b in &self.blocks {
+            if w.contains(b.t_first) && w.contains(b.t_last) {
+                out.merge(&b.acc)?;
+            }
+        }
+        if out.frames() == 0 {
+            return Err(CgError::NoFrames);
+        }
+        Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cg::{Apex, CgOptions, RadialBins, StressSource};
+    use crate::frame::ParticleFrame;
+
+    fn frame(k: u64) -> ParticleFrame {
+        ParticleFrame {
+            timestep: k,
+            id: vec![1],
+            pos: vec![[0.0, 0.0, 1.5 + 0.01 * k as f64]],
+            radius: Some(vec![0.05]),
+            mass: Some(vec![1e-3]),
+            vel: Some(vec![[0.0, 0.0, -(k as f64)]]),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn blocks_coalesce_and_windows_snap_to_them() {
+        let acc = Accumulator::new(
+            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
+            CgOptions {
+                apex: Apex::default(),
+                stress: StressSource::None,
+                rho_p: 2.5,
+            },
+        );
+        let mut b = BlockedAccumulator::new(acc, 1, 4);
+        let frames: Vec<ParticleFrame> = (0..10).map(frame).collect();
+        for f in &frames {
+            b.add_frame(
+                f.timestep as f64,
+                FrameRef {
+                    particles: f,
+                    contacts: None,
+                },
+            )
+            .unwrap();
+        }
+        assert_eq!(b.frames(), 10);
+        let acc2 = Accumulator::new(
+            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
+            CgOptions {
+                apex: Apex::default(),
+                stress: StressSource::None,
+                rho_p: 2.5,
+            },
+        );
+        let mut c = BlockedAccumulator::new(acc2, 1, 4);
+        let refs: Vec<FrameRef> = frames
+            .iter()
+            .map(|f| FrameRef {
+                particles: f,
+                contacts: None,
+            })
+            .collect();
+        let t: Vec<f64> = (0..10).map(f64::from).collect();
+        c.add_batch(&t[..7], &refs[..7]).unwrap();
+        c.add_batch(&t[7..], &refs[7..]).unwrap();
+        assert_eq!(
+            (c.frames(), c.n_blocks(), c.block_frames()),
+            (10, b.n_blocks(), 4)
+        );
+        let all = SteadyWindow {
+            start: 0,
+            end: 9,
+            t_start: 0.0,
+            t_end: 9.0,
+            slope: 0.0,
+        };
+        let (fc, fb) = (
+            c.window(&all).unwrap().finish().unwrap(),
+            b.window(&all).unwrap().finish().unwrap(),
+        );
+        assert_eq!(
+            (fc.samples[5], fc.v_r[5], fc.sigma_s_rr[5]),
+            (fb.samples[5], fb.v_r[5], fb.sigma_s_rr[5])
+        );
+        assert_eq!(fc.v_r[5], -4.5);
+        assert!(b.n_blocks() <= 4, "{} blocks", b.n_blocks());
+        assert_eq!(b.block_frames(), 4);
+        // Blocks now: [0-3], [4-7], [8-9]; a window 3..9 keeps the last two.
+        let w = SteadyWindow {
+            start: 3,
+            end: 9,
+            t_start: 3.0,
+            t_end: 9.0,
+            slope: 0.0,
+        };
+        assert_eq!(b.window(&w).unwrap().frames(), 6);
+        let w = SteadyWindow {
+            start: 1,
+            end: 2,
+            t_start: 1.0,
+            t_end: 2.0,
+            slope: 0.0,
+        };
+        assert!(matches!(b.window(&w), Err(CgError::NoFrames)));
+    }
+}
