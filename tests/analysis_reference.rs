@@ -5,7 +5,7 @@ use std::path::Path;
 use std::process::Command;
 
 use hopper_fit::analysis::{RunOptions, analyse, analyse_run, discover};
-use hopper_fit::cg::Apex;
+use hopper_fit::cg::AnalysisOptions;
 use hopper_fit::cli::SceneArgs;
 use hopper_fit::fit::CentralRegion;
 
@@ -22,7 +22,7 @@ fn analysis() -> hopper_fit::analysis::Analysis {
     .resolve(None)
     .unwrap();
     let opts = RunOptions {
-        apex: Apex::default(),
+        analysis: AnalysisOptions::default(),
         threads: 2,
         progress: false,
     };

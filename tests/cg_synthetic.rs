@@ -740,12 +740,13 @@ fn run_analysis_end_to_end() {
 }
 
 /// The same short run analysed in memory and through LAMMPS-format files written by
-/// `io::DumpCustomWriter` / `DumpLocalWriter` and read back by `analyze_dumps`: identical
+/// `io::DumpCustomWriter` / `DumpLocalWriter` and read back by `analysis::analyse_run`: identical
 /// results (the writers print shortest round-trip numbers). Also: a missing contact frame is
 /// named, and without contact files the per-atom stress columns are used.
 #[test]
 fn dumps_round_trip_matches_the_in_memory_analysis() {
-    use hopper_fit::cg::{AnalysisOptions, RunAnalyzer, analyze_dumps};
+    use hopper_fit::analysis::{RunOptions, analyse_run, discover};
+    use hopper_fit::cg::{AnalysisOptions, RunAnalyzer};
     use hopper_fit::io::{DumpCustomWriter, DumpLocalWriter};
     use hopper_fit::scene::{SceneOverrides, system};
     let r_keep = 3.2;
@@ -842,20 +843,25 @@ fn dumps_round_trip_matches_the_in_memory_analysis() {
         w.write_frame(c, &f.sim_box).unwrap();
         w.finish().unwrap();
     }
-    let pats = [
-        dumps.join("*.particles").display().to_string(),
-        dumps.join("*.contacts").display().to_string(),
-    ];
-    let files = analyze_dumps(&scene, &pats, &opts, 2).unwrap();
-    assert_eq!(files.runs.len(), 1);
-    let disk = &files.runs[0];
-    assert_eq!(disk.steady_window, mem.steady_window);
-    assert_eq!(disk.mdot.mdot, mem.mdot.mdot);
-    assert_eq!(disk.fits.velocity.a, mem.fits.velocity.a);
-    assert_eq!(disk.fits.stress_ratio.k, mem.fits.stress_ratio.k);
+    let run_opts = RunOptions {
+        analysis: opts.clone(),
+        threads: 2,
+        progress: false,
+    };
+    let all = discover(&[dumps.display().to_string()]).unwrap();
+    assert_eq!(all.len(), 1);
+    let disk = analyse_run(&all[0], &scene, &run_opts).unwrap();
+    let (window, mdot) = disk.flow.as_ref().unwrap();
+    assert_eq!(*window, mem.steady_window);
+    assert_eq!(mdot.mdot, mem.mdot.mdot);
+    let profile = disk.flow_profile.as_ref().unwrap();
     for b in 0..mem.profile.len() {
-        let (x, y) = (disk.profile.sigma_rr[b], mem.profile.sigma_rr[b]);
-        assert!(x == y || (x.is_nan() && y.is_nan()), "bin {b}: {x} vs {y}");
+        for (x, y) in [
+            (profile.sigma_rr[b], mem.profile.sigma_rr[b]),
+            (profile.v_r[b], mem.profile.v_r[b]),
+        ] {
+            assert!(x == y || (x.is_nan() && y.is_nan()), "bin {b}: {x} vs {y}");
+        }
     }
     assert!(
         (mem.mdot.mdot / (20_000.0 * m_grain) - 1.0).abs() < 0.02,
@@ -863,18 +869,24 @@ fn dumps_round_trip_matches_the_in_memory_analysis() {
         mem.mdot
     );
     // Per-atom fall-back without contact files: same streaming part, contact part from c_sa.
-    let per_atom = analyze_dumps(&scene, &pats[..1], &opts, 1).unwrap();
+    let mut particles_only = all[0].clone();
+    particles_only.contacts.clear();
+    let per_atom = analyse_run(&particles_only, &scene, &run_opts).unwrap();
     assert!(matches!(
-        per_atom.options.stress,
+        per_atom.stress_source,
         StressSource::PerAtom { .. }
     ));
-    assert!((per_atom.runs[0].fits.velocity.a - mem.fits.velocity.a).abs() < 1e-9);
+    let pv = &per_atom.flow_profile.as_ref().unwrap().v_r;
+    for (x, y) in pv.iter().zip(&profile.v_r) {
+        assert!(x == y || (x.is_nan() && y.is_nan()));
+    }
     // A missing contact frame is named.
     std::fs::remove_file(dumps.join(format!("flow.{:010}.contacts", 5000))).unwrap();
-    let e = analyze_dumps(&scene, &pats, &opts, 1).unwrap_err();
+    let all = discover(&[dumps.display().to_string()]).unwrap();
+    let e = analyse_run(&all[0], &scene, &run_opts).unwrap_err();
     assert!(
         e.to_string()
-            .contains("no contact frame for the particle frame at timestep 5000"),
+            .contains("no `dump local` frame for timestep 5000"),
         "{e}"
     );
 }

@@ -13,10 +13,11 @@ pub mod run;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
-use crate::cg::{CgFields, DeriveOptions, Layout, RunAverage, ShearRate, average_runs};
+use crate::cg::{
+    CgFields, DeriveOptions, Layout, RunAverage, ShearRate, average_runs, rheology_fits,
+};
 use crate::fit::{
-    CentralRegion, I_MIN, exit_stress_fraction, fit_linear_friction, fit_solid_fraction,
-    fit_stress_ratio, fit_velocity_constant,
+    CentralRegion, I_MIN, exit_stress_fraction, fit_stress_ratio, fit_velocity_constant,
 };
 use crate::scene::HopperScene;
 use crate::theory::mu_i::{MuIModel, OdeOptions};
@@ -268,23 +269,28 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
             }
             Err(e) => s.errors.push(e.to_string()),
         }
-        match fit_linear_friction(&m.inertial_number, &m.friction, I_MIN) {
-            Ok(f) => {
+        let (friction, solid_fraction) = rheology_fits(m, region);
+        match friction {
+            Some(f) => {
                 s.mu_s = Some(f.mu_s);
                 s.mu_s_se = Some(f.mu_s_se);
                 s.a = Some(f.a);
                 s.a_se = Some(f.a_se);
             }
-            Err(e) => s.errors.push(e.to_string()),
+            None => s.errors.push(format!(
+                "fit of mu = mu_s + a I (Eq. 26): fewer than 3 bins with I > {I_MIN} below the surface layer, or a degenerate fit"
+            )),
         }
-        match fit_solid_fraction(&m.inertial_number, &m.phi, I_MIN) {
-            Ok(f) => {
+        match solid_fraction {
+            Some(f) => {
                 s.phi0 = Some(f.phi0);
                 s.phi0_se = Some(f.phi0_se);
                 s.c = Some(f.c);
                 s.c_se = Some(f.c_se);
             }
-            Err(e) => s.errors.push(e.to_string()),
+            None => s.errors.push(format!(
+                "fit of phi = phi0 - c I (Eq. 27): fewer than 3 bins with I > {I_MIN} below the surface layer, or a degenerate fit"
+            )),
         }
         let central: Vec<usize> = (0..m.len()).filter(|&b| region.contains(m.r[b])).collect();
         let rho_mean = {

@@ -7,23 +7,18 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::discover::RunFiles;
-use crate::cg::flow::{
-    CountSeries, MassFlowRate, SteadyWindow, WindowRule, detect_steady_window, mass_flow_rate,
-    static_window,
-};
-use crate::cg::{Accumulator, Apex, CgFields, CgOptions, GridBins, RadialBins, StressSource};
-use crate::frame::{ContactFrame, ParticleFrame};
+use crate::cg::flow::{CountSeries, MassFlowRate, SteadyWindow};
+use crate::cg::{AnalysisOptions, CgFields, RunAnalyzer, StressSource};
+use crate::frame::ContactFrame;
 use crate::io::{AveFile, ContactColumns, DumpCustomReader, DumpLocalReader, ReadError, read_ave};
 use crate::scene::HopperScene;
-
-/// Blocks of the batch-means standard error of the mass flow rate.
-const FLOW_RATE_BLOCKS: usize = 10;
 
 /// How a run is read.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
-    /// Apex of the wedge in the dumps' coordinates.
-    pub apex: Apex,
+    /// Options of the coarse-graining and windows (apex, window rule, ...); the stress source
+    /// is replaced by what the run's files support.
+    pub analysis: AnalysisOptions,
     /// Parsing threads (0: all cores).
     pub threads: usize,
     /// Show progress bars.
@@ -53,11 +48,6 @@ pub struct RunResult {
     pub stress_source: StressSource,
     /// Non-fatal problems (for instance a truncated last frame).
     pub warnings: Vec<String>,
-}
-
-/// Time of a frame (s): its own `ITEM: TIME` when recorded, else timestep x dt.
-fn frame_time(f: &ParticleFrame, dt: f64) -> f64 {
-    f.time.unwrap_or(f.timestep as f64 * dt)
 }
 
 /// The contact-stress source the data supports: contact dumps if any; else LAMMPS per-atom
@@ -145,121 +135,25 @@ fn bar(progress: bool, len: Option<u64>, what: &str) -> ProgressBar {
     pb
 }
 
-/// Collects the frames' own N(t), M(t) (first pass). A truncated last frame is reported as a
-/// warning; the frames before it are used.
-fn frame_series(
-    files: &RunFiles,
-    scene: &HopperScene,
-    opts: &RunOptions,
-    warnings: &mut Vec<String>,
-) -> Result<(CountSeries, Vec<u64>, Vec<String>)> {
-    let reader = DumpCustomReader::open_many(&paths(&files.particles))?.threads(opts.threads);
-    let columns = reader.columns().to_vec();
-    let pb = bar(opts.progress, None, "scanning");
-    let (mut t, mut n, mut m, mut steps) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mean_mass = scene.particles.mean_mass();
-    for frame in reader {
-        match frame {
-            Ok(f) => {
-                t.push(frame_time(&f, scene.dt));
-                n.push(f.len() as f64);
-                m.push(f.total_mass().unwrap_or(f.len() as f64 * mean_mass));
-                steps.push(f.timestep);
-                pb.inc(1);
-            }
-            Err(e) if e.is_truncation() => {
-                warnings.push(format!("{e} (the frames before it are used)"));
-                break;
-            }
-            Err(e) => return Err(e.into()),
-        }
-    }
-    pb.finish_and_clear();
-    let series = CountSeries::new(t, n, m).context("particle frames")?;
-    Ok((series, steps, columns))
-}
-
 fn paths(p: &[PathBuf]) -> Vec<String> {
     p.iter().map(|p| p.to_string_lossy().into_owned()).collect()
 }
 
-/// Analyses one run.
+/// Analyses one run in one streaming pass: every frame goes into `cg::RunAnalyzer` (time
+/// blocks of bounded number), which afterwards detects the steady and static windows from the
+/// count file when there is one, else from the frames, and averages the blocks inside them.
+/// A truncated last frame is reported as a warning; the frames before it are used.
 pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> Result<RunResult> {
     let mut warnings = Vec::new();
-    let (frames, steps, columns) = frame_series(files, scene, opts, &mut warnings)?;
-    if frames.is_empty() {
-        bail!("{}: the dumps hold no complete frame", files.dir.display());
-    }
-    let (count, count_source) = match &files.count {
-        Some(p) => (
-            count_from_file(p, scene.dt, scene.particles.mean_mass())?,
-            p.display().to_string(),
-        ),
-        None => (frames.clone(), "frames".to_string()),
-    };
-    // The count file samples N(t) finely; the frames may be few, so ask less of them.
-    let rule = if files.count.is_some() {
-        WindowRule::default()
-    } else {
-        WindowRule {
-            half_span_s: 0.0,
-            min_points: 5,
-            ..WindowRule::default()
-        }
-    };
-    let flow = match detect_steady_window(&count, &rule) {
-        Ok(w) => {
-            let rate = mass_flow_rate(&count, &w, FLOW_RATE_BLOCKS)
-                .with_context(|| format!("{}: mass flow rate", files.dir.display()))?;
-            Some((w, rate))
-        }
-        Err(e) => {
-            warnings.push(format!("no steady discharge found: {e}"));
-            None
-        }
-    };
-    let flow_window = flow.as_ref().map(|(w, _)| *w);
-    let in_flow: Vec<bool> = frames
-        .t
-        .iter()
-        .map(|&t| flow_window.is_some_and(|w| w.contains(t)))
-        .collect();
-    // The static bed: the longest stretch of frames with a constant count after the flow.
-    let after = match flow_window {
-        Some(w) => frames
-            .t
-            .iter()
-            .position(|&t| t > w.t_end)
-            .unwrap_or(frames.len()),
-        None => 0,
-    };
-    let static_w = static_window(&frames, after, Some(scene.protocol.collect_static_s)).ok();
-    let in_static: Vec<bool> = frames
-        .t
-        .iter()
-        .map(|&t| static_w.is_some_and(|w| w.contains(t)))
-        .collect();
-    if !in_flow.iter().any(|&b| b) && !in_static.iter().any(|&b| b) {
-        bail!(
-            "{}: no frame lies in a steady-flow or a static window ({} frames from t = {:.4} s to {:.4} s; {})",
-            files.dir.display(),
-            frames.len(),
-            frames.t[0],
-            frames.t[frames.len() - 1],
-            warnings.join("; ")
-        );
-    }
-
-    let source = stress_source(files, &columns);
-    let options = CgOptions {
-        apex: opts.apex,
-        stress: source.clone(),
-        rho_p: scene.particles.rho_p,
-    };
-    let mut radial = Accumulator::new(RadialBins::for_scene(scene), options.clone());
-    let mut grid = Accumulator::new(GridBins::for_scene(scene), options.clone());
-    let mut radial_static = Accumulator::new(RadialBins::for_scene(scene), options);
-
+    let reader = DumpCustomReader::open_many(&paths(&files.particles))?.threads(opts.threads);
+    let source = stress_source(files, reader.columns());
+    let mut analyzer = RunAnalyzer::new(
+        scene,
+        AnalysisOptions {
+            stress: source.clone(),
+            ..opts.analysis.clone()
+        },
+    );
     let mut contacts = if files.contacts.is_empty() {
         None
     } else {
@@ -267,47 +161,47 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
         Some(reader.peekable())
     };
     let mut spec: Option<ContactColumns> = None;
-    let wanted = in_flow
-        .iter()
-        .zip(&in_static)
-        .filter(|(a, b)| **a || **b)
-        .count();
-    let pb = bar(opts.progress, Some(wanted as u64), "coarse-graining");
-    let reader = DumpCustomReader::open_many(&paths(&files.particles))?.threads(opts.threads);
-    for (k, frame) in reader.enumerate().take(steps.len()) {
-        let frame = frame?;
-        if !(in_flow[k] || in_static[k]) {
-            continue;
-        }
+    let pb = bar(opts.progress, None, "coarse-graining");
+    for frame in reader {
+        let frame = match frame {
+            Ok(f) => f,
+            Err(e) if e.is_truncation() => {
+                warnings.push(format!("{e} (the frames before it are used)"));
+                break;
+            }
+            Err(e) => return Err(e.into()),
+        };
         let contact_frame: Option<ContactFrame> = match contacts.as_mut() {
             None => None,
             Some(it) => Some(next_contacts(it, frame.timestep, &mut spec)?),
         };
-        if in_flow[k] {
-            radial.add_frame(&frame, contact_frame.as_ref())?;
-            grid.add_frame(&frame, contact_frame.as_ref())?;
-        } else {
-            radial_static.add_frame(&frame, contact_frame.as_ref())?;
-        }
+        analyzer.add_frame(&frame, contact_frame.as_ref())?;
         pb.inc(1);
     }
     pb.finish_and_clear();
-    let frames_used = (radial.frames(), radial_static.frames());
-    let flow_profile = (radial.frames() > 0).then(|| radial.finish()).transpose()?;
-    let flow_map = (grid.frames() > 0).then(|| grid.finish()).transpose()?;
-    let static_bed = match static_w {
-        Some(w) if radial_static.frames() > 0 => Some((w, radial_static.finish()?)),
-        _ => None,
+    let (count, count_source) = match &files.count {
+        Some(p) => (
+            Some(count_from_file(p, scene.dt, scene.particles.mean_mass())?),
+            p.display().to_string(),
+        ),
+        None => (None, "frames".to_string()),
     };
+    let run = analyzer
+        .finish_with_series(count)
+        .with_context(|| format!("{}: analysing the run", files.dir.display()))?;
+    let static_frames = run.static_bed.as_ref().map_or(0, |s| s.frames_used);
     Ok(RunResult {
         dir: files.dir.clone(),
-        count,
+        count: run.series.clone(),
         count_source,
-        flow,
-        flow_profile,
-        flow_map,
-        static_bed,
-        frames_used,
+        flow: Some((run.steady_window, run.mdot.clone())),
+        flow_profile: Some(run.profile.clone()),
+        flow_map: run.map.clone(),
+        static_bed: run
+            .static_bed
+            .as_ref()
+            .map(|s| (s.window, s.profile.clone())),
+        frames_used: (run.frames_used, static_frames),
         stress_source: source,
         warnings,
     })

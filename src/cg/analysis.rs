@@ -135,7 +135,7 @@ pub struct StaticAnalysis {
 /// (r <= region.r_hi): the loose surface layer, where phi falls to zero over a few diameters,
 /// is not bulk material, while the exit bins carry the high-I data. `None` where fewer than 3
 /// bins qualify or the fit is refused.
-fn rheology_fits(
+pub fn rheology_fits(
     p: &CgFields,
     region: CentralRegion,
 ) -> (Option<LinearFrictionFit>, Option<SolidFractionFit>) {

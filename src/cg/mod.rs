@@ -11,27 +11,21 @@ mod accumulate;
 mod analysis;
 mod average;
 mod bins;
-mod dumps;
 mod error;
 mod fields;
 pub mod flow;
 mod polar;
-mod summary;
 mod window;
 
 pub use accumulate::{Accumulator, CgOptions, FrameRef, StressSource, accumulate_par};
 pub use analysis::{
     AnalysisError, AnalysisOptions, FlowFits, MAP_MAX_BLOCKS, PROFILE_MAX_BLOCKS, RunAnalysis,
     RunAnalyzer, SeedAverage, ShearRateChoice, StaticAnalysis, average_seeds, mean_grain_mass,
+    rheology_fits,
 };
 pub use average::{RunAverage, average_runs};
 pub use bins::{Binning, GridBins, MAX_STENCIL, RadialBins, StencilNode, square_in_wedge_area};
-pub use dumps::{
-    DumpAnalysisError, DumpsAnalysis, RunFiles, analyze_dumps, analyze_run_files, group_runs,
-    read_count_series,
-};
 pub use error::CgError;
 pub use fields::{CgFields, DeriveOptions, Layout, ShearRate};
 pub use polar::{Apex, PolarPoint};
-pub use summary::Summary;
 pub use window::BlockedAccumulator;

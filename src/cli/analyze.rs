@@ -9,7 +9,7 @@ use clap::Args;
 use super::SceneArgs;
 use super::scene_args::load_scene;
 use crate::analysis::{RunOptions, analyse, analyse_run, discover, output};
-use crate::cg::Apex;
+use crate::cg::{AnalysisOptions, Apex};
 
 /// Arguments of the analysis.
 #[derive(Debug, Clone, Args, Default)]
@@ -71,7 +71,10 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         _ => Apex::default(),
     };
     let opts = RunOptions {
-        apex,
+        analysis: AnalysisOptions {
+            apex,
+            ..AnalysisOptions::default()
+        },
         threads: a.threads,
         progress: !a.quiet && !a.json,
     };
