@@ -5,9 +5,8 @@
 //! settle; static collection. Grains more than 2 d_p below the orifice are deleted every
 //! 1e-4 s, as the deck's `fix evaporate` does.
 //!
-//! The fill layout ([`WedgeLayout`]) uses the same formulas and constants as the deck's
-//! parameter renderer (`deck::wedge::WedgeParams`, lammps helper), so both engines start from
-//! statistically the same bed.
+//! The fill layout ([`WedgeLayout`]) is derived from the deck's parameters
+//! ([`crate::deck::WedgeParams`]), so both engines start from statistically the same bed.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -23,22 +22,8 @@ use super::neighbor::Domain;
 use super::output::{CountRecord, FrameSink, add_stress_columns};
 use super::state::Particles;
 use super::walls::PlaneWall;
+use crate::deck::WedgeParams;
 use crate::scene::HopperScene;
-
-/// Settled solid fraction assumed when sizing the lattice fill (as the deck).
-const PHI_SETTLED: f64 = 0.55;
-/// The settled bed top must clear the arc r = r2' by this many d_p.
-const FILL_MARGIN_DP: f64 = 2.0;
-/// Lattice spacing in x and z over the largest diameter.
-const LATTICE_OVER_DMAX: f64 = 1.1;
-/// Grains are deleted this many d_p below the orifice plane.
-const DELETE_BELOW_EXIT_DP: f64 = 2.0;
-/// Box bottom this many d_p below the orifice plane.
-const BOX_BELOW_EXIT_DP: f64 = 4.0;
-/// Verlet skin in d_p (the deck's `neighbor 0.2 d_p bin`).
-const SKIN_DP: f64 = 0.2;
-/// Interval between deletions below the exit (s; the deck's `n_delete`).
-const DELETE_EVERY_S: f64 = 1e-4;
 
 /// Protocol phase, numbered as the deck's `v_phase`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -93,6 +78,8 @@ pub struct WedgeLayout {
     pub z_fill: [f64; 2],
     /// Deletion plane (cm).
     pub z_delete: f64,
+    /// Verlet skin (cm; the deck's `neighbor`).
+    pub skin: f64,
     /// Box.
     pub domain: Domain,
     /// Steps of the phases: settle fill, settle cut, start-up, sample interval, settle closed,
@@ -116,78 +103,37 @@ pub struct WedgeLayout {
     pub n_delete: u64,
 }
 
-fn steps(seconds: f64, dt: f64) -> u64 {
-    ((seconds / dt).round() as u64).max(1)
-}
-
 impl WedgeLayout {
-    /// Derives the layout; refuses a slab thinner than a grain or a box reaching the apex.
+    /// Derives the layout from the deck's parameters ([`WedgeParams`]), so that the native
+    /// engine and `wedge.in` fill, cut and time the same bed; refuses what the deck refuses
+    /// (a slab thinner than a grain, a box reaching the apex).
     pub fn from_scene(scene: &HopperScene) -> Result<Self, DemError> {
-        scene
-            .validate()
-            .map_err(|e| DemError::Invalid(e.to_string()))?;
-        let g = &scene.geometry;
-        let p = &scene.particles;
-        let pr = &scene.protocol;
-        let half = 0.5 * g.theta_w();
-        let (sin_a, cos_a, tan_a) = (half.sin(), half.cos(), half.tan());
-        let (_, d_max) = p.diameter_range();
-        let d_p = p.d_p;
-        let z_exit = g.exit_z();
-        let r_cut = scene.cut_radius();
-        let n_y = (g.l_y / (1.05 * d_max)).floor();
-        if n_y < 1.0 {
-            return Err(DemError::Invalid(format!(
-                "L_y = {} cm is thinner than one largest grain (1.05 d_max = {} cm)",
-                g.l_y,
-                1.05 * d_max
-            )));
-        }
-        let a_x = LATTICE_OVER_DMAX * d_max;
-        let a = [a_x, g.l_y / n_y, a_x];
-        let jitter = 0.4 * (a_x - d_max);
-        let shrink = 0.5 * d_max + jitter + 0.05 * d_p;
-        let z_fill_lo = z_exit + shrink;
-        let phi_lattice = p.mean_volume() / (a[0] * a[1] * a[2]);
-        let z_top = r_cut + FILL_MARGIN_DP * d_p;
-        let bed_area = tan_a * (z_top * z_top - z_exit * z_exit);
-        let b = 2.0 * shrink / cos_a;
-        let c =
-            tan_a * z_fill_lo * z_fill_lo - b * z_fill_lo + PHI_SETTLED / phi_lattice * bed_area;
-        let z_fill_hi = (b + (b * b + 4.0 * tan_a * c).sqrt()) / (2.0 * tan_a);
-        let z_hi = z_fill_hi + 2.0 * d_p;
-        let x_hi = z_hi * tan_a + d_max;
-        let z_lo = z_exit - BOX_BELOW_EXIT_DP * d_p;
-        if z_lo <= 0.0 {
-            return Err(DemError::Invalid(format!(
-                "the box bottom z = {z_lo} cm reaches the apex: the orifice plane z = {z_exit} cm is too close to it"
-            )));
-        }
-        let dt = scene.dt;
+        let w = WedgeParams::from_scene(scene).map_err(|e| DemError::Invalid(e.to_string()))?;
         Ok(Self {
-            cos_a,
-            sin_a,
-            z_exit,
-            r_cut,
-            a,
-            jitter,
-            shrink,
-            z_fill: [z_fill_lo, z_fill_hi],
-            z_delete: z_exit - DELETE_BELOW_EXIT_DP * d_p,
+            cos_a: w.cos_a,
+            sin_a: w.sin_a,
+            z_exit: w.z_exit,
+            r_cut: w.r_cut,
+            a: [w.a_x, w.a_y, w.a_z],
+            jitter: w.jitter,
+            shrink: w.off_x.hypot(w.off_z),
+            z_fill: [w.z_fill_lo, w.z_fill_hi],
+            z_delete: w.z_delete,
+            skin: w.skin,
             domain: Domain {
-                lo: [-x_hi, 0.0, z_lo],
-                hi: [x_hi, g.l_y, z_hi],
+                lo: [w.x_lo, 0.0, w.z_lo],
+                hi: [w.x_hi, w.l_y, w.z_hi],
                 periodic: [false, true, false],
             },
-            n_settle_fill: steps(pr.settle_fill_s, dt),
-            n_settle_cut: steps(pr.settle_cut_s, dt),
-            n_startup: steps(pr.startup_s, dt),
-            n_sample: steps(pr.sample_every_s, dt),
-            n_collect_chunks: (pr.collect_max_s / pr.sample_every_s).ceil().max(1.0) as u64,
-            n_settle_closed: steps(pr.settle_closed_s, dt),
-            n_static: steps(pr.collect_static_s, dt),
-            n_count: steps(pr.count_every_s, dt),
-            n_delete: steps(DELETE_EVERY_S, dt),
+            n_settle_fill: w.n_settle_fill,
+            n_settle_cut: w.n_settle_cut,
+            n_startup: w.n_startup,
+            n_sample: w.n_sample,
+            n_collect_chunks: w.n_collect_chunks,
+            n_settle_closed: w.n_settle_closed,
+            n_static: w.n_static,
+            n_count: w.n_count,
+            n_delete: w.n_delete,
         })
     }
 
@@ -258,7 +204,7 @@ pub fn engine_for(
         walls,
         body: BodyForce::Radial { g: scene.g },
         domain: layout.domain,
-        skin: SKIN_DP * scene.particles.d_p,
+        skin: layout.skin,
     };
     Engine::new(config, particles)
 }
