@@ -13,6 +13,7 @@ mod bench_reader;
 mod bench_theory;
 mod deck;
 mod inspect;
+mod predict;
 mod scene_args;
 mod simulate;
 mod table2;
@@ -63,6 +64,9 @@ pub enum Command {
     Simulate(Box<simulate::SimulateArgs>),
     /// Summarise LAMMPS output files: kind, frames, first/last timestep, atoms, columns.
     Inspect(inspect::InspectArgs),
+    /// A system's discharge with no simulation: A from Eq. 29, mdot, and mu-I profiles.
+    #[command(after_help = CONVENTIONS)]
+    Predict(Box<predict::PredictArgs>),
     /// Speed-against-error benchmarks.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -81,6 +85,7 @@ pub fn main() -> ExitCode {
         Some(Command::Table2(a)) => table2::run(a),
         Some(Command::Inspect(a)) => inspect::run(a),
         Some(Command::Bench(c)) => bench::run(c),
+        Some(Command::Predict(a)) => predict::run(*a),
         Some(Command::Deck(a)) => deck::run(*a),
         Some(Command::Simulate(a)) => simulate::run(*a),
     };
