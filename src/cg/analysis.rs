@@ -198,12 +198,9 @@ impl RunAnalyzer {
         }
     }
 
-    /// Adds a frame (in time order) with its contacts when the stress source needs them.
-    pub fn add_frame(
-        &mut self,
-        particles: &ParticleFrame,
-        contacts: Option<&ContactFrame>,
-    ) -> Result<(), AnalysisError> {
+    /// Appends a frame to the count series and returns its time; refuses a frame that is not
+    /// after the previous one.
+    fn record_time(&mut self, particles: &ParticleFrame) -> Result<f64, AnalysisError> {
         let before = self.series.len();
         self.series
             .push_frame(particles, self.scene.dt, mean_grain_mass(&self.scene));
@@ -218,6 +215,16 @@ impl RunAnalyzer {
             }
             .into());
         }
+        Ok(t)
+    }
+
+    /// Adds a frame (in time order) with its contacts when the stress source needs them.
+    pub fn add_frame(
+        &mut self,
+        particles: &ParticleFrame,
+        contacts: Option<&ContactFrame>,
+    ) -> Result<(), AnalysisError> {
+        let t = self.record_time(particles)?;
         let f = FrameRef {
             particles,
             contacts,
@@ -237,21 +244,7 @@ impl RunAnalyzer {
     ) -> Result<(), AnalysisError> {
         let mut t = Vec::with_capacity(frames.len());
         for (p, _) in frames {
-            let before = self.series.len();
-            self.series
-                .push_frame(p, self.scene.dt, mean_grain_mass(&self.scene));
-            let ti = self.series.t[before];
-            if before > 0 && ti <= self.series.t[before - 1] {
-                return Err(FitError::Invalid {
-                    what: "run analysis",
-                    detail: format!(
-                        "frame at timestep {} (t = {ti} s) is not after the previous one",
-                        p.timestep
-                    ),
-                }
-                .into());
-            }
-            t.push(ti);
+            t.push(self.record_time(p)?);
         }
         let refs: Vec<FrameRef> = frames
             .iter()
