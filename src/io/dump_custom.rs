@@ -14,7 +14,7 @@ use crate::frame::{ParticleFrame, SimBox};
 use super::error::ReadError;
 use super::header::{Header, Section};
 use super::input::Stream;
-use super::pipeline::{Ordered, ordered};
+use super::pipeline::FrameState;
 use super::rows::{Kind, parse_rows};
 use super::source::{
     Input, RawFrame, Splitter, check_count, expand_patterns, sort_by_first_timestep,
@@ -230,12 +230,6 @@ fn parse_frame(raw: RawFrame) -> Result<ParticleFrame, ReadError> {
     })
 }
 
-enum State {
-    Ready(Splitter),
-    Parallel(Ordered<ParticleFrame>),
-    Done,
-}
-
 /// Streaming `dump custom` reader: an iterator of `Result<ParticleFrame, ReadError>`, one item
 /// per frame, in timestep order across files. After an error (for instance a truncated last
 /// frame) the iterator ends; the frames before it have already been delivered intact.
@@ -249,7 +243,7 @@ enum State {
 /// # Ok::<(), hopper_fit::io::ReadError>(())
 /// ```
 pub struct DumpCustomReader {
-    state: State,
+    state: FrameState<ParticleFrame>,
     threads: usize,
     files: Vec<PathBuf>,
     units: Option<String>,
@@ -275,7 +269,7 @@ impl DumpCustomReader {
     pub fn from_reader(reader: impl std::io::Read + Send + 'static, name: &str) -> Self {
         let stream: Stream = Box::new(reader);
         DumpCustomReader {
-            state: State::Ready(Splitter::new(
+            state: FrameState::Ready(Splitter::new(
                 vec![Input::Stream(stream, Arc::from(Path::new(name)))],
                 Section::Atoms,
             )),
@@ -289,7 +283,7 @@ impl DumpCustomReader {
     fn from_files(files: Vec<PathBuf>, first: Header) -> Self {
         let inputs = files.iter().cloned().map(Input::Path).collect();
         DumpCustomReader {
-            state: State::Ready(Splitter::new(inputs, Section::Atoms)),
+            state: FrameState::Ready(Splitter::new(inputs, Section::Atoms)),
             threads: 1,
             files,
             units: first.units,
@@ -329,22 +323,6 @@ impl Iterator for DumpCustomReader {
     type Item = Result<ParticleFrame, ReadError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.threads > 1 && matches!(self.state, State::Ready(_)) {
-            if let State::Ready(splitter) = std::mem::replace(&mut self.state, State::Done) {
-                match ordered(splitter, self.threads, parse_frame) {
-                    Ok(o) => self.state = State::Parallel(o),
-                    Err(e) => return Some(Err(e)),
-                }
-            }
-        }
-        let item = match &mut self.state {
-            State::Done => return None,
-            State::Parallel(o) => o.next(),
-            State::Ready(splitter) => splitter.next().map(|r| r.and_then(parse_frame)),
-        };
-        if !matches!(item, Some(Ok(_))) {
-            self.state = State::Done;
-        }
-        item
+        self.state.next_frame(self.threads, parse_frame)
     }
 }

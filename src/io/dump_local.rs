@@ -9,7 +9,7 @@ use crate::frame::{Contact, ContactFrame, SimBox};
 use super::error::ReadError;
 use super::header::Section;
 use super::input::Stream;
-use super::pipeline::{Ordered, ordered};
+use super::pipeline::FrameState;
 use super::rows::{Kind, parse_rows};
 use super::source::{
     Input, RawFrame, Splitter, check_count, expand_patterns, sort_by_first_timestep,
@@ -193,17 +193,11 @@ fn parse_local(raw: RawFrame) -> Result<LocalFrame, ReadError> {
     })
 }
 
-enum State {
-    Ready(Splitter),
-    Parallel(Ordered<LocalFrame>),
-    Done,
-}
-
 /// Streaming `dump local` reader: an iterator of `Result<LocalFrame, ReadError>` in timestep
 /// order across files; it ends after the first error. Use [`LocalFrame::contacts`] (or
 /// [`DumpLocalReader::contacts`]) for contact frames.
 pub struct DumpLocalReader {
-    state: State,
+    state: FrameState<LocalFrame>,
     threads: usize,
     files: Vec<PathBuf>,
 }
@@ -226,7 +220,7 @@ impl DumpLocalReader {
     pub fn from_reader(reader: impl std::io::Read + Send + 'static, name: &str) -> Self {
         let stream: Stream = Box::new(reader);
         DumpLocalReader {
-            state: State::Ready(Splitter::new(
+            state: FrameState::Ready(Splitter::new(
                 vec![Input::Stream(stream, Arc::from(Path::new(name)))],
                 Section::Entries,
             )),
@@ -238,7 +232,7 @@ impl DumpLocalReader {
     fn from_files(files: Vec<PathBuf>) -> Self {
         let inputs = files.iter().cloned().map(Input::Path).collect();
         DumpLocalReader {
-            state: State::Ready(Splitter::new(inputs, Section::Entries)),
+            state: FrameState::Ready(Splitter::new(inputs, Section::Entries)),
             threads: 1,
             files,
         }
@@ -280,22 +274,6 @@ impl Iterator for DumpLocalReader {
     type Item = Result<LocalFrame, ReadError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if self.threads > 1 && matches!(self.state, State::Ready(_)) {
-            if let State::Ready(splitter) = std::mem::replace(&mut self.state, State::Done) {
-                match ordered(splitter, self.threads, parse_local) {
-                    Ok(o) => self.state = State::Parallel(o),
-                    Err(e) => return Some(Err(e)),
-                }
-            }
-        }
-        let item = match &mut self.state {
-            State::Done => return None,
-            State::Parallel(o) => o.next(),
-            State::Ready(splitter) => splitter.next().map(|r| r.and_then(parse_local)),
-        };
-        if !matches!(item, Some(Ok(_))) {
-            self.state = State::Done;
-        }
-        item
+        self.state.next_frame(self.threads, parse_local)
     }
 }

@@ -158,6 +158,45 @@ impl<T> Iterator for Ordered<T> {
     }
 }
 
+/// The state of a frame reader: not started (frames are split and parsed in the calling
+/// thread until the first `next` with more than one thread starts the pipeline), parallel, or
+/// ended. Shared by the `dump custom` and `dump local` readers, which differ only in `parse`.
+pub(crate) enum FrameState<T> {
+    /// Not started, or reading in the calling thread.
+    Ready(super::source::Splitter),
+    /// Parsing in worker threads.
+    Parallel(Ordered<T>),
+    /// Ended (after the last frame or the first error).
+    Done,
+}
+
+impl<T: Send + 'static> FrameState<T> {
+    /// The next parsed frame; the stream ends after the first error.
+    pub(crate) fn next_frame(
+        &mut self,
+        threads: usize,
+        parse: fn(super::source::RawFrame) -> Result<T, ReadError>,
+    ) -> Option<Result<T, ReadError>> {
+        if threads > 1 && matches!(self, FrameState::Ready(_)) {
+            if let FrameState::Ready(splitter) = std::mem::replace(self, FrameState::Done) {
+                match ordered(splitter, threads, parse) {
+                    Ok(o) => *self = FrameState::Parallel(o),
+                    Err(e) => return Some(Err(e)),
+                }
+            }
+        }
+        let item = match self {
+            FrameState::Done => return None,
+            FrameState::Parallel(o) => o.next(),
+            FrameState::Ready(splitter) => splitter.next().map(|r| r.and_then(parse)),
+        };
+        if !matches!(item, Some(Ok(_))) {
+            *self = FrameState::Done;
+        }
+        item
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
