@@ -21,3 +21,4 @@ pub mod io;
 pub mod report;
 pub mod scene;
 pub mod theory;
+mod validate;

@@ -85,6 +85,7 @@ impl ContactParams {
             f64::INFINITY,
             "a non-negative friction coefficient",
         )
+        .map_err(Into::into)
     }
 }
 
@@ -134,6 +135,7 @@ impl WallParams {
             f64::INFINITY,
             "a non-negative damping",
         )
+        .map_err(Into::into)
     }
 }
 

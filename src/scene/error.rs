@@ -1,5 +1,8 @@
 use thiserror::Error;
 
+use crate::validate::OutOfRange;
+pub(crate) use crate::validate::check_open;
+
 /// A scene that cannot describe a physical hopper, or a catalogue lookup that failed.
 #[derive(Debug, Error, PartialEq)]
 pub enum SceneError {
@@ -26,21 +29,12 @@ pub enum SceneError {
     },
 }
 
-/// Refuses non-finite values and values outside `(lo, hi)` (open interval).
-pub(crate) fn check_open(
-    name: &'static str,
-    value: f64,
-    lo: f64,
-    hi: f64,
-    expected: &'static str,
-) -> Result<(), SceneError> {
-    if value.is_finite() && value > lo && value < hi {
-        Ok(())
-    } else {
-        Err(SceneError::Invalid {
-            name,
-            value,
-            expected,
-        })
+impl From<OutOfRange> for SceneError {
+    fn from(e: OutOfRange) -> Self {
+        SceneError::Invalid {
+            name: e.name,
+            value: e.value,
+            expected: e.expected,
+        }
     }
 }

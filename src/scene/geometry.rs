@@ -70,6 +70,7 @@ impl WedgeGeometry {
             f64::INFINITY,
             "a free-surface radius larger than the exit radius r1 = d0 / (2 sin(theta_w/2))",
         )
+        .map_err(Into::into)
     }
 }
 

@@ -196,6 +196,7 @@ impl HopperScene {
             t_col / 10.0,
             "a positive time step below t_col / 10 (the paper uses t_col / 50)",
         )
+        .map_err(Into::into)
     }
 }
 

@@ -77,6 +77,7 @@ impl ParticleParams {
             f64::INFINITY,
             "a positive density in g/cm^3",
         )
+        .map_err(Into::into)
     }
 }
 

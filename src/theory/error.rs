@@ -2,6 +2,9 @@
 
 use thiserror::Error;
 
+use crate::validate::OutOfRange;
+pub(crate) use crate::validate::{check_closed_open, check_open};
+
 /// Why a theory evaluation was refused or failed.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum TheoryError {
@@ -56,40 +59,12 @@ pub enum TheoryError {
     },
 }
 
-/// Refuses non-finite values and values outside `(lo, hi)` (open interval).
-pub(crate) fn check_open(
-    name: &'static str,
-    value: f64,
-    lo: f64,
-    hi: f64,
-    expected: &'static str,
-) -> Result<(), TheoryError> {
-    if value.is_finite() && value > lo && value < hi {
-        Ok(())
-    } else {
-        Err(TheoryError::Invalid {
-            name,
-            value,
-            expected,
-        })
-    }
-}
-
-/// Refuses non-finite values and values outside `[lo, hi)`.
-pub(crate) fn check_closed_open(
-    name: &'static str,
-    value: f64,
-    lo: f64,
-    hi: f64,
-    expected: &'static str,
-) -> Result<(), TheoryError> {
-    if value.is_finite() && value >= lo && value < hi {
-        Ok(())
-    } else {
-        Err(TheoryError::Invalid {
-            name,
-            value,
-            expected,
-        })
+impl From<OutOfRange> for TheoryError {
+    fn from(e: OutOfRange) -> Self {
+        TheoryError::Invalid {
+            name: e.name,
+            value: e.value,
+            expected: e.expected,
+        }
     }
 }

@@ -63,6 +63,7 @@ fn check_closure_input(sigma_rr: f64, shear_scale: f64) -> Result<(), TheoryErro
         f64::INFINITY,
         "a shear-rate scale gamma_dot d_p sqrt(rho_p) >= 0",
     )
+    .map_err(Into::into)
 }
 
 /// Eq. 26: mu = mu_s + a I.
