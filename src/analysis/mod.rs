@@ -9,6 +9,7 @@
 pub mod discover;
 pub mod output;
 pub mod run;
+pub mod study;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -23,8 +24,11 @@ use crate::scene::HopperScene;
 use crate::theory::mu_i::{MuIModel, OdeOptions};
 use crate::theory::rheology::{LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction};
 use crate::theory::savage::SavageModel;
-pub use discover::{RunFiles, discover};
+pub use discover::{RunFiles, discover, load_scene};
 pub use run::{RunOptions, RunResult, analyse_run};
+pub use study::{
+    Study, StudyOptions, SystemFailure, SystemResult, SystemRuns, analyse_study, discover_study,
+};
 
 /// Fitted constants and comparisons of one system, averaged over its runs. Field names of the
 /// JSON are the CLI's contract (`hopper-fit --dumps ... --json`).

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::Args;
 
 use crate::scene::{HopperScene, Scale, SceneOverrides, system};
@@ -85,17 +85,4 @@ impl SceneArgs {
     }
 }
 
-/// Reads a scene file: JSON when it ends in `.json`, TOML otherwise.
-pub fn load_scene(path: &std::path::Path) -> Result<HopperScene> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("reading scene {}", path.display()))?;
-    let scene: HopperScene = if path.extension().is_some_and(|e| e == "json") {
-        serde_json::from_str(&text).with_context(|| format!("{}: not a scene", path.display()))?
-    } else {
-        toml::from_str(&text).with_context(|| format!("{}: not a scene", path.display()))?
-    };
-    scene
-        .validate()
-        .with_context(|| format!("{}: invalid scene", path.display()))?;
-    Ok(scene)
-}
+pub use crate::analysis::load_scene;
