@@ -687,11 +687,42 @@ fn run_analysis_end_to_end() {
         }
     }
     let r = an.finish().unwrap();
-    // Two identical seeds average to themselves with zero spread.
-    let avg = hopper_fit::cg::average_seeds(&scene, &[r.clone(), r.clone()]).unwrap();
-    assert_eq!((avg.runs, avg.mdot, avg.mdot_se), (2, r.mdot.mdot, 0.0));
-    assert!((avg.fits.velocity.a - r.fits.velocity.a).abs() < 1e-9);
+    // Two identical seeds average to themselves with zero spread (through analysis::analyse,
+    // the one path that averages runs); one seed takes its errors from the time blocks.
+    let as_run = |r: &hopper_fit::cg::RunAnalysis| {
+        hopper_fit::analysis::RunResult::from_analysis(
+            "synthetic".into(),
+            r.clone(),
+            "frames".into(),
+            StressSource::Contacts,
+            Vec::new(),
+        )
+    };
+    let avg = hopper_fit::analysis::analyse(vec![as_run(&r), as_run(&r)], &scene).unwrap();
+    let s = &avg.summary;
+    assert_eq!(
+        (s.runs, s.mdot_g_per_s, s.mdot_se),
+        (2, Some(r.mdot.mdot), Some(0.0))
+    );
     assert!(avg.static_profile.is_some());
+    assert_eq!(
+        avg.profile.as_ref().unwrap().se_source,
+        hopper_fit::cg::ErrorSource::Seeds { n: 2 }
+    );
+    let one = hopper_fit::analysis::analyse(vec![as_run(&r)], &scene).unwrap();
+    assert!((s.a_fitted.unwrap() - one.summary.a_fitted.unwrap()).abs() < 1e-9);
+    assert_eq!(
+        avg.profile.as_ref().unwrap().mean.sigma_rr,
+        one.profile.as_ref().unwrap().mean.sigma_rr
+    );
+    let p = one.profile.as_ref().unwrap();
+    assert_eq!(
+        p.se_source,
+        hopper_fit::cg::ErrorSource::TimeBlocks {
+            n: r.frames_used as usize
+        }
+    );
+    assert!(p.se.v_r.iter().filter(|v| v.is_finite()).count() > 10);
     let w = r.steady_window;
     eprintln!(
         "window {:.3}-{:.3} s, mdot {:.4} +- {:.4} g/s, A {:.3} +- {:.3}, k {:.4}",

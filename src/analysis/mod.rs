@@ -15,7 +15,8 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use crate::cg::{
-    CgFields, DeriveOptions, Layout, RunAverage, ShearRate, average_runs, rheology_fits,
+    CgError, CgFields, DeriveOptions, Layout, RunAverage, ShearRate, average_blocks, average_runs,
+    rheology_fits,
 };
 use crate::fit::{
     CentralRegion, I_MIN, exit_stress_fraction, fit_stress_ratio, fit_velocity_constant,
@@ -103,6 +104,10 @@ pub struct Summary {
     pub savage_sigma_rr_rms: Option<f64>,
     /// Where the contact stress came from.
     pub stress_source: String,
+    /// What the per-bin standard errors of the flow profile (and of the fits that use them,
+    /// such as the exit-stress fraction) are the spread of: the seeds, or the time blocks of
+    /// a single run.
+    pub profile_se_source: String,
     /// Fits that could not be made, with the reason.
     pub errors: Vec<String>,
     /// Non-fatal problems.
@@ -126,9 +131,35 @@ pub struct Analysis {
     pub runs: Vec<RunResult>,
 }
 
-fn derive_all(fields: &mut [CgFields], layout: Layout, o: &DeriveOptions) {
-    for f in fields {
-        f.derive(layout, o);
+/// One field set (flow profile, map or static profile) of every run, each with its time
+/// blocks, so that one rule gives the error bars: the seed-to-seed spread with two or more
+/// runs, the spread of the time blocks with one.
+struct PerRun {
+    fields: Vec<CgFields>,
+    blocks: Vec<Vec<CgFields>>,
+}
+
+impl PerRun {
+    fn new<'a>(items: impl Iterator<Item = (&'a CgFields, &'a Vec<CgFields>)>) -> Self {
+        let (fields, blocks) = items.map(|(f, b)| (f.clone(), b.clone())).unzip();
+        Self { fields, blocks }
+    }
+
+    fn derive(&mut self, layout: Layout, o: &DeriveOptions) {
+        for f in self
+            .fields
+            .iter_mut()
+            .chain(self.blocks.iter_mut().flatten())
+        {
+            f.derive(layout, o);
+        }
+    }
+
+    fn combine(&self) -> Result<RunAverage, CgError> {
+        match self.fields.as_slice() {
+            [one] => average_blocks(one.clone(), &self.blocks[0]),
+            many => average_runs(many),
+        }
     }
 }
 
@@ -218,13 +249,19 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
     let r1 = scene.geometry.r1();
 
     // Flow profiles: fit A per run and on the average, then derive I with gamma_dot = 2A/r^2.
-    let mut flow: Vec<CgFields> = runs.iter().filter_map(|r| r.flow_profile.clone()).collect();
-    let mut maps: Vec<CgFields> = runs.iter().filter_map(|r| r.flow_map.clone()).collect();
+    let mut flow = PerRun::new(
+        runs.iter()
+            .filter_map(|r| r.flow_profile.as_ref().map(|f| (f, &r.flow_profile_blocks))),
+    );
+    let mut maps = PerRun::new(
+        runs.iter()
+            .filter_map(|r| r.flow_map.as_ref().map(|f| (f, &r.flow_map_blocks))),
+    );
     let mut profile = None;
     let mut map = None;
     let mut theory = Vec::new();
-    if !flow.is_empty() {
-        let raw = average_runs(&flow)?;
+    if !flow.fields.is_empty() {
+        let raw = average_runs(&flow.fields)?;
         let r2 = free_surface(&raw.mean.r, &raw.mean.phi).unwrap_or(scene.geometry.r2);
         s.r2_measured_cm = free_surface(&raw.mean.r, &raw.mean.phi);
         s.r2_cm = r2;
@@ -232,6 +269,7 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
         let shear = match fit_velocity_constant(&raw.mean.r, &raw.mean.v_r, region) {
             Ok(fit) => {
                 let per_run: Vec<f64> = flow
+                    .fields
                     .iter()
                     .filter_map(|f| fit_velocity_constant(&f.r, &f.v_r, region).ok())
                     .map(|f| f.a)
@@ -255,8 +293,9 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
             rho_p,
             shear_rate: shear,
         };
-        derive_all(&mut flow, Layout::Radial, &derive);
-        let avg = average_runs(&flow)?;
+        flow.derive(Layout::Radial, &derive);
+        let avg = flow.combine()?;
+        s.profile_se_source = avg.se_source.to_string();
         let m = &avg.mean;
         match fit_stress_ratio(&m.r, &m.stress_ratio, region) {
             Ok(k) => {
@@ -374,23 +413,23 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
             s.savage_sigma_rr_rms = rms_rel(&col(4), &sig, smax);
         }
         profile = Some(avg);
-        if !maps.is_empty() {
-            if let Some(nx) = runs.iter().find_map(|r| r.flow_map.as_ref()).map(grid_nx) {
-                let layout = Layout::Grid { nx, h: d_p };
-                derive_all(&mut maps, layout, &derive);
-            }
-            map = Some(average_runs(&maps).context("averaging 2-D maps")?);
+        if let Some(first) = maps.fields.first() {
+            let layout = Layout::Grid {
+                nx: grid_nx(first),
+                h: d_p,
+            };
+            maps.derive(layout, &derive);
+            map = Some(maps.combine().context("averaging 2-D maps")?);
         }
     }
-    let mut statics: Vec<CgFields> = runs
-        .iter()
-        .filter_map(|r| r.static_bed.as_ref().map(|(_, f)| f.clone()))
-        .collect();
-    let static_profile = if statics.is_empty() {
+    let mut statics = PerRun::new(
+        runs.iter()
+            .filter_map(|r| r.static_bed.as_ref().map(|(_, f, b)| (f, b))),
+    );
+    let static_profile = if statics.fields.is_empty() {
         None
     } else {
-        derive_all(
-            &mut statics,
+        statics.derive(
             Layout::Radial,
             &DeriveOptions {
                 d_p,
@@ -398,7 +437,7 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
                 shear_rate: ShearRate::Measured,
             },
         );
-        Some(average_runs(&statics)?)
+        Some(statics.combine()?)
     };
     Ok(Analysis {
         summary: s,

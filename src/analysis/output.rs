@@ -35,6 +35,11 @@ fn averaged(avg: &RunAverage) -> Result<DataFrame> {
         }
     }
     let h = avg.mean.len();
+    // Says what the `_se` columns are the spread of (seeds, or time blocks of one run).
+    cols.push(Column::new(
+        "se_source".into(),
+        vec![avg.se_source.to_string(); h],
+    ));
     Ok(DataFrame::new(h, cols)?)
 }
 

@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::discover::RunFiles;
 use crate::cg::flow::{CountSeries, MassFlowRate, SteadyWindow};
-use crate::cg::{AnalysisOptions, CgFields, RunAnalyzer, StressSource};
+use crate::cg::{AnalysisOptions, CgFields, RunAnalysis, RunAnalyzer, StressSource};
 use crate::frame::ContactFrame;
 use crate::io::{AveFile, ContactColumns, DumpCustomReader, DumpLocalReader, ReadError, read_ave};
 use crate::scene::HopperScene;
@@ -38,10 +38,15 @@ pub struct RunResult {
     pub flow: Option<(SteadyWindow, MassFlowRate)>,
     /// Radial profile over the frames of the flow window (fields not yet derived).
     pub flow_profile: Option<CgFields>,
+    /// The same over each time block of the window (for the errors of a single run).
+    pub flow_profile_blocks: Vec<CgFields>,
     /// 2-D map over the same frames.
     pub flow_map: Option<CgFields>,
-    /// Static-bed window (constant particle count after the flow) and its radial profile.
-    pub static_bed: Option<(SteadyWindow, CgFields)>,
+    /// The map over each map block of the window.
+    pub flow_map_blocks: Vec<CgFields>,
+    /// Static-bed window (constant particle count after the flow), its radial profile and
+    /// that profile over each time block of the window.
+    pub static_bed: Option<(SteadyWindow, CgFields, Vec<CgFields>)>,
     /// Frames accumulated: flowing, static.
     pub frames_used: (u64, u64),
     /// Where the contact stress came from.
@@ -189,22 +194,43 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
     let run = analyzer
         .finish_with_series(count)
         .with_context(|| format!("{}: analysing the run", files.dir.display()))?;
-    let static_frames = run.static_bed.as_ref().map_or(0, |s| s.frames_used);
-    Ok(RunResult {
-        dir: files.dir.clone(),
-        count: run.series.clone(),
+    Ok(RunResult::from_analysis(
+        files.dir.clone(),
+        run,
         count_source,
-        flow: Some((run.steady_window, run.mdot.clone())),
-        flow_profile: Some(run.profile.clone()),
-        flow_map: run.map.clone(),
-        static_bed: run
-            .static_bed
-            .as_ref()
-            .map(|s| (s.window, s.profile.clone())),
-        frames_used: (run.frames_used, static_frames),
-        stress_source: source,
+        source,
         warnings,
-    })
+    ))
+}
+
+impl RunResult {
+    /// A run's result from what `cg::RunAnalyzer` measured on it (the frames may come from
+    /// files, as in [`analyse_run`], or from memory).
+    pub fn from_analysis(
+        dir: PathBuf,
+        run: RunAnalysis,
+        count_source: String,
+        stress_source: StressSource,
+        warnings: Vec<String>,
+    ) -> Self {
+        let static_frames = run.static_bed.as_ref().map_or(0, |s| s.frames_used);
+        Self {
+            dir,
+            count: run.series,
+            count_source,
+            flow: Some((run.steady_window, run.mdot)),
+            flow_profile: Some(run.profile),
+            flow_profile_blocks: run.profile_blocks,
+            flow_map: run.map,
+            flow_map_blocks: run.map_blocks,
+            static_bed: run
+                .static_bed
+                .map(|s| (s.window, s.profile, s.profile_blocks)),
+            frames_used: (run.frames_used, static_frames),
+            stress_source,
+            warnings,
+        }
+    }
 }
 
 /// The contact frame of `timestep`, skipping earlier ones; an error when it is missing.

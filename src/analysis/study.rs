@@ -52,7 +52,8 @@ pub struct SystemResult {
     pub scene: HopperScene,
     /// The full analysis over its seeds: `analysis.summary` has the fitted constants with
     /// standard errors (the contract of `fits.json`), `analysis.profile` / `map` /
-    /// `static_profile` the averaged fields with per-bin standard errors over the seeds,
+    /// `static_profile` the averaged fields with per-bin standard errors and their source
+    /// (`RunAverage::se_source`: seed-to-seed spread, or the time blocks of a single run),
     /// `analysis.theory` the mu-I and Savage curves at the profile's radii, `analysis.runs`
     /// the per-run count series and windows.
     pub analysis: Analysis,

@@ -107,9 +107,16 @@ pub struct RunAnalysis {
     pub mdot: MassFlowRate,
     /// Radial profile averaged over the window.
     pub profile: CgFields,
+    /// The same profile over each time block inside the window, for the per-bin standard
+    /// errors of a single run ([`super::average_blocks`]); not serialised.
+    #[serde(skip)]
+    pub profile_blocks: Vec<CgFields>,
     /// 2-D map averaged over the window; `None` when maps were off or no map block (of
     /// coarser time resolution, see [`MAP_MAX_BLOCKS`]) lies wholly inside the window.
     pub map: Option<CgFields>,
+    /// The map over each map block inside the window; not serialised.
+    #[serde(skip)]
+    pub map_blocks: Vec<CgFields>,
     /// Fits on the profile.
     pub fits: FlowFits,
     /// Frames inside the steady window that were averaged.
@@ -125,6 +132,9 @@ pub struct StaticAnalysis {
     pub window: SteadyWindow,
     /// Radial profile.
     pub profile: CgFields,
+    /// The profile over each time block of the window; not serialised.
+    #[serde(skip)]
+    pub profile_blocks: Vec<CgFields>,
     /// Level of k in the central region (paper: k = 1.21).
     pub stress_ratio: Option<StressRatioFit>,
     /// Frames averaged.
@@ -292,6 +302,12 @@ impl RunAnalyzer {
         let acc = self.profile.window(&steady_window)?;
         let frames_used = acc.frames();
         let mut profile = acc.fields(&derive)?;
+        let block_fields = |blocks: Vec<&Accumulator<RadialBins>>, d: &DeriveOptions| {
+            blocks
+                .into_iter()
+                .map(|b| b.fields(d))
+                .collect::<Result<Vec<CgFields>, CgError>>()
+        };
         let region = CentralRegion::between_boundary_layers(g.r1(), g.r2, d_p);
         let velocity = fit_velocity_constant(&profile.r, &profile.v_r, region)?;
         let derive = match self.options.shear_rate {
@@ -302,15 +318,22 @@ impl RunAnalyzer {
             },
         };
         profile.derive(acc.bins().layout(), &derive);
+        let profile_blocks = block_fields(self.profile.window_blocks(&steady_window), &derive)?;
         // Map blocks are coarser than profile blocks (MAP_MAX_BLOCKS): a short window in a
         // long run may hold none of them; the run then has no map rather than no analysis.
-        let map = match &self.map {
+        let (map, map_blocks) = match &self.map {
             Some(m) => match m.window(&steady_window) {
-                Ok(acc) => Some(acc.fields(&derive)?),
-                Err(CgError::NoFrames) => None,
+                Ok(acc) => (
+                    Some(acc.fields(&derive)?),
+                    m.window_blocks(&steady_window)
+                        .into_iter()
+                        .map(|b| b.fields(&derive))
+                        .collect::<Result<Vec<CgFields>, CgError>>()?,
+                ),
+                Err(CgError::NoFrames) => (None, Vec::new()),
                 Err(e) => return Err(e.into()),
             },
-            None => None,
+            None => (None, Vec::new()),
         };
         let stress_ratio = fit_stress_ratio(&profile.r, &profile.stress_ratio, region)?;
         let exit_stress = exit_stress_fraction(&profile.r, &profile.sigma_rr, None, g.r1())?;
@@ -324,15 +347,17 @@ impl RunAnalyzer {
         ) {
             Ok(w) => match self.profile.window(&w) {
                 Ok(acc) => {
-                    let p = acc.fields(&DeriveOptions {
+                    let d = DeriveOptions {
                         shear_rate: ShearRate::Measured,
                         ..derive
-                    })?;
+                    };
+                    let p = acc.fields(&d)?;
                     Some(StaticAnalysis {
                         window: w,
                         stress_ratio: fit_stress_ratio(&p.r, &p.stress_ratio, region).ok(),
                         frames_used: acc.frames(),
                         profile: p,
+                        profile_blocks: block_fields(self.profile.window_blocks(&w), &d)?,
                     })
                 }
                 Err(CgError::NoFrames) => None,
@@ -345,7 +370,9 @@ impl RunAnalyzer {
             steady_window,
             mdot,
             profile,
+            profile_blocks,
             map,
+            map_blocks,
             fits: FlowFits {
                 velocity,
                 stress_ratio,
@@ -357,76 +384,4 @@ impl RunAnalyzer {
             static_bed,
         })
     }
-}
-
-/// Several runs (seeds) of one system combined as the paper does: profiles averaged bin by
-/// bin with standard errors over the runs, the constants fitted to the mean profile, mdot the
-/// mean of the runs' rates.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SeedAverage {
-    /// Mean profile and its standard errors.
-    pub profile: super::RunAverage,
-    /// Fits on the mean profile (the exit-stress fraction with the run-to-run errors).
-    pub fits: FlowFits,
-    /// Mean mdot over the runs (g/s).
-    pub mdot: f64,
-    /// Its standard error: std / sqrt(n) over the runs, or the batch-means error of the only
-    /// run.
-    pub mdot_se: f64,
-    /// Runs combined.
-    pub runs: usize,
-    /// Frames averaged over all runs.
-    pub frames_used: u64,
-    /// Mean static-bed profile over the runs that have one.
-    pub static_profile: Option<super::RunAverage>,
-}
-
-/// Combines runs of one scene (same bins). Refuses an empty list.
-pub fn average_seeds(
-    scene: &HopperScene,
-    runs: &[RunAnalysis],
-) -> Result<SeedAverage, AnalysisError> {
-    let profiles: Vec<CgFields> = runs.iter().map(|r| r.profile.clone()).collect();
-    let profile = super::average_runs(&profiles)?;
-    let g = &scene.geometry;
-    let d_p = scene.particles.d_p;
-    let region = CentralRegion::between_boundary_layers(g.r1(), g.r2, d_p);
-    let m = &profile.mean;
-    let velocity = fit_velocity_constant(&m.r, &m.v_r, region)?;
-    let stress_ratio = fit_stress_ratio(&m.r, &m.stress_ratio, region)?;
-    let se = (runs.len() > 1).then_some(profile.se.sigma_rr.as_slice());
-    let exit_stress = exit_stress_fraction(&m.r, &m.sigma_rr, se, g.r1())?;
-    let (friction, solid_fraction) = rheology_fits(m, region);
-    let rates: Vec<f64> = runs.iter().map(|r| r.mdot.mdot).collect();
-    let n = rates.len() as f64;
-    let mdot = rates.iter().sum::<f64>() / n;
-    let mdot_se = if runs.len() > 1 {
-        (rates.iter().map(|r| (r - mdot).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
-    } else {
-        runs[0].mdot.se
-    };
-    let statics: Vec<CgFields> = runs
-        .iter()
-        .filter_map(|r| r.static_bed.as_ref().map(|s| s.profile.clone()))
-        .collect();
-    let static_profile = if statics.is_empty() {
-        None
-    } else {
-        Some(super::average_runs(&statics)?)
-    };
-    Ok(SeedAverage {
-        profile,
-        fits: FlowFits {
-            velocity,
-            stress_ratio,
-            exit_stress,
-            friction,
-            solid_fraction,
-        },
-        mdot,
-        mdot_se,
-        runs: runs.len(),
-        frames_used: runs.iter().map(|r| r.frames_used).sum(),
-        static_profile,
-    })
 }

@@ -1,18 +1,51 @@
 //! Averages over runs (seeds) with standard errors, as the paper reports them (Sec. III: mean
-//! over >= 30 runs, error bar = standard deviation / sqrt(number of runs)).
+//! over >= 30 runs, error bar = standard deviation / sqrt(number of runs)); for a single run,
+//! the same estimate over the time blocks of its window (batch means).
 
 use super::CgError;
 use super::fields::CgFields;
 
+/// Where the per-bin standard errors of a [`RunAverage`] come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ErrorSource {
+    /// Spread of the per-seed values / sqrt(seeds), the paper's error bar.
+    Seeds {
+        /// Seeds (runs) averaged.
+        n: usize,
+    },
+    /// One run: spread of the time-block means inside its window / sqrt(blocks) (batch
+    /// means; blocks shorter than the correlation time make it too small).
+    TimeBlocks {
+        /// Blocks inside the window.
+        n: usize,
+    },
+    /// Fewer than two seeds and fewer than two blocks: no error bar (NaN).
+    None,
+}
+
+impl std::fmt::Display for ErrorSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ErrorSource::Seeds { n } => write!(f, "seed-to-seed spread over {n} runs"),
+            ErrorSource::TimeBlocks { n } => write!(f, "time blocks of one run ({n} blocks)"),
+            ErrorSource::None => write!(f, "none (one run, fewer than 2 time blocks)"),
+        }
+    }
+}
+
 /// The run-averaged fields and their standard errors.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RunAverage {
-    /// Per-bin mean over the runs with a finite value.
+    /// Per-bin mean over the runs with a finite value (for one run, its window average).
     pub mean: CgFields,
-    /// Per-bin standard error s / sqrt(n) over those runs (NaN with fewer than 2).
+    /// Per-bin standard error s / sqrt(n) over the runs or, for one run, over its time
+    /// blocks ([`RunAverage::se_source`]); NaN where fewer than 2 values are finite.
     pub se: CgFields,
     /// Runs averaged.
     pub runs: usize,
+    /// What the standard errors are the spread of.
+    pub se_source: ErrorSource,
 }
 
 impl RunAverage {
@@ -75,6 +108,43 @@ pub fn average_runs(runs: &[CgFields]) -> Result<RunAverage, CgError> {
         mean,
         se,
         runs: runs.len(),
+        se_source: if runs.len() >= 2 {
+            ErrorSource::Seeds { n: runs.len() }
+        } else {
+            ErrorSource::None
+        },
+    })
+}
+
+/// One run's window average `mean` with standard errors from its time blocks: per bin and
+/// column, s / sqrt(n) over the blocks' own fields (each block coarse-grained on its own, the
+/// derived columns derived per block), the same estimate [`average_runs`] makes over seeds.
+/// With fewer than 2 blocks the errors are NaN and the source [`ErrorSource::None`]. Refuses
+/// blocks on other bins than `mean`.
+pub fn average_blocks(mean: CgFields, blocks: &[CgFields]) -> Result<RunAverage, CgError> {
+    if blocks.len() < 2 {
+        let se = CgFields::with_len(mean.len());
+        return Ok(RunAverage {
+            mean,
+            se,
+            runs: 1,
+            se_source: ErrorSource::None,
+        });
+    }
+    if blocks[0].r != mean.r || blocks[0].theta != mean.theta {
+        return Err(CgError::LayoutMismatch(
+            "time blocks have different bins from the window average".into(),
+        ));
+    }
+    let spread = average_runs(blocks)?;
+    Ok(RunAverage {
+        se: CgFields {
+            frames: mean.frames,
+            ..spread.se
+        },
+        mean,
+        runs: 1,
+        se_source: ErrorSource::TimeBlocks { n: blocks.len() },
     })
 }
 
@@ -104,5 +174,110 @@ mod tests {
         assert!(df.column("v_r_se").is_ok());
         runs[1].r[0] = 9.0;
         assert!(average_runs(&runs).is_err());
+    }
+
+    /// One run of `n` frames whose grains sit still in position but share a frame-wide
+    /// radial velocity offset eps_k ~ N(0, sigma): each block mean of v_r is the fixed part
+    /// plus the mean eps of its frames, so the per-bin SE from the blocks must be
+    /// std(block eps) / sqrt(blocks), and in expectation sigma / sqrt(frames).
+    fn noisy_run(n: usize, sigma: f64, block_frames: usize) -> (RunAverage, Vec<f64>) {
+        use crate::cg::{Accumulator, Apex, BlockedAccumulator, CgOptions, FrameRef};
+        use crate::cg::{RadialBins, StressSource, flow::SteadyWindow};
+        use crate::frame::ParticleFrame;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let acc = Accumulator::new(
+            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
+            CgOptions {
+                apex: Apex::default(),
+                stress: StressSource::None,
+                rho_p: 2.5,
+            },
+        );
+        let mut blocked = BlockedAccumulator::new(acc, block_frames, 1024);
+        let radii: Vec<f64> = (0..20).map(|i| 1.05 + 0.1 * i as f64).collect();
+        let mut eps = Vec::with_capacity(n);
+        for k in 0..n {
+            // Box-Muller from two uniforms.
+            let (u1, u2): (f64, f64) = (rng.random::<f64>().max(1e-300), rng.random());
+            let e = sigma * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
+            eps.push(e);
+            let f = ParticleFrame {
+                timestep: k as u64,
+                id: (0..radii.len() as u64).collect(),
+                pos: radii.iter().map(|&r| [0.0, 0.0, r]).collect(),
+                radius: Some(vec![0.04; radii.len()]),
+                mass: Some(vec![1e-3; radii.len()]),
+                vel: Some(radii.iter().map(|&r| [0.0, 0.0, -50.0 / r + e]).collect()),
+                ..Default::default()
+            };
+            let frame = FrameRef {
+                particles: &f,
+                contacts: None,
+            };
+            blocked.add_frame(k as f64, frame).unwrap();
+        }
+        let w = SteadyWindow {
+            start: 0,
+            end: n - 1,
+            t_start: 0.0,
+            t_end: (n - 1) as f64,
+            slope: 0.0,
+        };
+        let mean = blocked.window(&w).unwrap().finish().unwrap();
+        let blocks: Vec<CgFields> = blocked
+            .window_blocks(&w)
+            .into_iter()
+            .map(|b| b.finish().unwrap())
+            .collect();
+        let block_eps: Vec<f64> = eps
+            .chunks(block_frames)
+            .map(|c| c.iter().sum::<f64>() / c.len() as f64)
+            .collect();
+        (average_blocks(mean, &blocks).unwrap(), block_eps)
+    }
+
+    #[test]
+    fn single_run_errors_come_from_time_blocks() {
+        let (n, sigma) = (400, 2.0);
+        for block_frames in [1, 4] {
+            let (avg, block_eps) = noisy_run(n, sigma, block_frames);
+            let nb = n / block_frames;
+            assert_eq!(avg.se_source, ErrorSource::TimeBlocks { n: nb });
+            let m = block_eps.iter().sum::<f64>() / nb as f64;
+            let sd =
+                (block_eps.iter().map(|e| (e - m).powi(2)).sum::<f64>() / (nb - 1) as f64).sqrt();
+            let want = sd / (nb as f64).sqrt();
+            for b in 0..20 {
+                assert!(
+                    (avg.se.v_r[b] / want - 1.0).abs() < 1e-9,
+                    "bin {b}: {} vs {want}",
+                    avg.se.v_r[b]
+                );
+                // The frame noise averages out of the mean; the SE is sigma / sqrt(frames)
+                // within its own sampling error (3.5 % for 400 blocks, 7 % for 100).
+                let expected = sigma / (n as f64).sqrt();
+                assert!(
+                    (avg.se.v_r[b] / expected - 1.0).abs() < 0.25,
+                    "bin {b}: {} vs {expected}",
+                    avg.se.v_r[b]
+                );
+            }
+            // Positions do not move: no spread in phi.
+            assert!(avg.se.phi[3].abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn one_block_gives_no_error_bar() {
+        let mut f = CgFields::with_len(2);
+        f.r = vec![1.0, 2.0];
+        f.theta = vec![0.0, 0.0];
+        let a = average_blocks(f.clone(), std::slice::from_ref(&f)).unwrap();
+        assert_eq!(a.se_source, ErrorSource::None);
+        assert!(a.se.v_r.iter().all(|v| v.is_nan()));
+        let mut other = f.clone();
+        other.r[0] = 1.5;
+        assert!(average_blocks(f, &[other.clone(), other]).is_err());
     }
 }

@@ -20,10 +20,9 @@ mod window;
 pub use accumulate::{Accumulator, CgOptions, FrameRef, StressSource, accumulate_par};
 pub use analysis::{
     AnalysisError, AnalysisOptions, FlowFits, MAP_MAX_BLOCKS, PROFILE_MAX_BLOCKS, RunAnalysis,
-    RunAnalyzer, SeedAverage, ShearRateChoice, StaticAnalysis, average_seeds, mean_grain_mass,
-    rheology_fits,
+    RunAnalyzer, ShearRateChoice, StaticAnalysis, mean_grain_mass, rheology_fits,
 };
-pub use average::{RunAverage, average_runs};
+pub use average::{ErrorSource, RunAverage, average_blocks, average_runs};
 pub use bins::{Binning, GridBins, MAX_STENCIL, RadialBins, StencilNode, square_in_wedge_area};
 pub use error::CgError;
 pub use fields::{CgFields, DeriveOptions, Layout, ShearRate};

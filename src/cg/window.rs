@@ -123,13 +123,21 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
         self.blocks.iter().map(|b| b.acc.frames()).sum()
     }
 
+    /// The blocks that lie wholly inside the window, in time order: their spread gives the
+    /// per-bin standard error of a single run (batch means, [`super::average_blocks`]).
+    pub fn window_blocks(&self, w: &SteadyWindow) -> Vec<&Accumulator<B>> {
+        self.blocks
+            .iter()
+            .filter(|b| w.contains(b.t_first) && w.contains(b.t_last))
+            .map(|b| &b.acc)
+            .collect()
+    }
+
     /// Merges the blocks that lie wholly inside the window; refuses a window with none.
     pub fn window(&self, w: &SteadyWindow) -> Result<Accumulator<B>, CgError> {
         let mut out = self.template.clone();
-        for b in &self.blocks {
-            if w.contains(b.t_first) && w.contains(b.t_last) {
-                out.merge(&b.acc)?;
-            }
+        for b in self.window_blocks(w) {
+            out.merge(b)?;
         }
         if out.frames() == 0 {
             return Err(CgError::NoFrames);
