@@ -1,10 +1,16 @@
-//! `hopper-fit table2`: Table II of the paper. `--savage-only` recomputes the A_savage column
-//! (Eq. 8) from the tabulated k_fitted and the Table I geometry, beside the paper's value.
+//! `hopper-fit table2`: Table II of the paper. `--runs DIR` regenerates it from a folder of
+//! runs (`report::table_two`); `--savage-only` recomputes the A_savage column (Eq. 8) from the
+//! tabulated k_fitted and the Table I geometry, beside the paper's value.
+
+use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::Args;
 use serde::Serialize;
 
+use crate::analysis::{RunOptions, StudyOptions, analyse_study};
+use crate::cg::AnalysisOptions;
+use crate::report::table_two::table_two_from_study;
 use crate::scene::system;
 use crate::theory::table_two::table_two;
 
@@ -13,13 +19,59 @@ use super::theory::{RHO_BULK_DEFAULT, markdown, savage_model};
 /// Arguments of `table2`.
 #[derive(Debug, Args)]
 pub struct Table2Args {
+    /// A folder of runs: DIR/<system>/<seed>/ (as `hopper-fit deck --all` and the LAMMPS
+    /// runner, or `hopper-fit simulate --out DIR/<system>/<seed>`, write them), or
+    /// DIR/<system>/ holding one run. Each system's seeds are averaged; its scene is the
+    /// scene.toml beside its dumps.
+    #[arg(long, value_name = "DIR", conflicts_with = "savage_only")]
+    pub runs: Option<PathBuf>,
     /// Only the Savage column: A_savage from Table II's k_fitted and the Table I geometry
     /// (exit radius r1 + d_p/2, see --help), beside the paper's value.
     #[arg(long)]
     pub savage_only: bool,
-    /// Print JSON (a list of rows) instead of a Markdown table.
+    /// Print JSON (with --runs one document, with --savage-only a list of rows) instead of a
+    /// Markdown table.
     #[arg(long)]
     pub json: bool,
+    /// With --runs: write the table to FILE (.md, .csv, .parquet, .tex) or into the folder
+    /// (table2.md, table2.csv, table2.tex).
+    #[arg(long, value_name = "FILE_OR_DIR", requires = "runs")]
+    pub out: Option<PathBuf>,
+    /// Parsing threads per run (0: all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `table2 --runs DIR`: every system analysed, Table II beside the paper's.
+fn from_runs(a: &Table2Args, dir: &std::path::Path) -> Result<()> {
+    let opts = StudyOptions {
+        run: RunOptions {
+            analysis: AnalysisOptions::default(),
+            threads: a.threads,
+            progress: false,
+        },
+        progress: !a.quiet && !a.json,
+        fail_fast: false,
+    };
+    let study = analyse_study(dir, &opts)?;
+    let table = table_two_from_study(&study)?;
+    if let Some(out) = &a.out {
+        for f in table.write(out)? {
+            eprintln!("wrote {}", f.display());
+        }
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&table)?);
+    } else {
+        print!("{}", table.markdown());
+    }
+    for f in &table.failures {
+        eprintln!("warning: {}: not analysed: {}", f.system, f.error);
+    }
+    Ok(())
 }
 
 /// One row of `table2 --savage-only`.
@@ -70,10 +122,11 @@ pub fn savage_rows() -> Result<Vec<SavageRow>> {
 
 /// Runs `table2`.
 pub fn run(a: Table2Args) -> Result<()> {
+    if let Some(dir) = &a.runs {
+        return from_runs(&a, dir);
+    }
     if !a.savage_only {
-        bail!(
-            "table2 without --savage-only (assembling Table II from runs) is not implemented yet"
-        );
+        bail!("table2 needs --runs DIR (Table II from runs) or --savage-only (see --help)");
     }
     let rows = savage_rows()?;
     if a.json {

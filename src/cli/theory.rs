@@ -175,18 +175,7 @@ pub fn radial_grid(r1: f64, r2: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// A Markdown table.
-pub(crate) fn markdown(headers: &[&str], rows: &[Vec<String>]) -> String {
-    let mut s = format!("| {} |\n|", headers.join(" | "));
-    for _ in headers {
-        s.push_str("---|");
-    }
-    s.push('\n');
-    for r in rows {
-        s.push_str(&format!("| {} |\n", r.join(" | ")));
-    }
-    s
-}
+pub(crate) use crate::report::table::markdown;
 
 /// The Savage model of a scene with the exit convention of `EXIT_NOTE`.
 pub fn savage_model(scene: &HopperScene, k: f64, rho: f64) -> Result<SavageModel> {

@@ -31,6 +31,19 @@ pub fn frame(columns: Vec<TableColumn>) -> Result<DataFrame> {
     DataFrame::new(height, cols).context("building table")
 }
 
+/// A Markdown table (GitHub pipe syntax) from headers and rows of already formatted cells.
+pub fn markdown(headers: &[&str], rows: &[Vec<String>]) -> String {
+    let mut s = format!("| {} |\n|", headers.join(" | "));
+    for _ in headers {
+        s.push_str("---|");
+    }
+    s.push('\n');
+    for r in rows {
+        s.push_str(&format!("| {} |\n", r.join(" | ")));
+    }
+    s
+}
+
 /// Writes `df` as CSV (`.csv`) or Parquet (`.parquet`), chosen by the extension of `path`.
 pub fn write_table(df: &mut DataFrame, path: &Path) -> Result<()> {
     let ext = path

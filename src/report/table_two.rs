@@ -1,0 +1,438 @@
+//! Table II regenerated from runs: for each system of a study folder, the columns of the
+//! paper's Table II that runs give (the stress ratio k fitted in the central region, A fitted
+//! to v_r = -A/r (Eq. 4), Savage's A (Eq. 8) with the fitted k, and the mass flow rate), each
+//! with its standard error, beside the paper's value and the relative difference. Written as
+//! Markdown, CSV (polars) and LaTeX, or serialised as one JSON document.
+//!
+//! Paper values are shown only for a scene that is a Table I system (its folder's scene equals
+//! the catalogued one at the scene's scale, seed aside); the paper's runs are full scale, so a
+//! `ci` or `tiny` row is compared with them only as an indication (the `scale` column says
+//! which). Other scenes get a row without paper values, with the reason.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use serde::Serialize;
+
+use super::table::{TableColumn, frame, markdown, write_table};
+use crate::analysis::{Study, SystemResult};
+use crate::scene::{HopperScene, SceneError, system};
+use crate::theory::savage::SavageModel;
+use crate::theory::table_two::{TableTwoRow, table_two_row};
+
+/// One measured quantity of a row: value, standard error, the paper's value and
+/// value / paper - 1.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+pub struct Compared {
+    /// Measured value (None where the fit could not be made).
+    pub value: Option<f64>,
+    /// Its standard error (None where there is none).
+    pub se: Option<f64>,
+    /// Table II's value, for a Table I system.
+    pub paper: Option<f64>,
+    /// value / paper - 1.
+    pub rel_diff: Option<f64>,
+}
+
+impl Compared {
+    fn new(value: Option<f64>, se: Option<f64>, paper: Option<f64>) -> Self {
+        let rel_diff = match (value, paper) {
+            (Some(v), Some(p)) if p != 0.0 => Some(v / p - 1.0),
+            _ => None,
+        };
+        Self {
+            value,
+            se: se.filter(|s| s.is_finite()),
+            paper,
+            rel_diff,
+        }
+    }
+}
+
+/// One system's row of the regenerated Table II.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TableTwoRunRow {
+    /// The system's folder name in the study (e.g. `S2`).
+    pub system: String,
+    /// The scene's name (e.g. `S2-ci`).
+    pub scene: String,
+    /// The scene's scale (`full`, `ci`, `tiny`): the paper's values are full scale.
+    pub scale: String,
+    /// Runs (seeds) averaged.
+    pub runs: usize,
+    /// The Table II row compared with, if any.
+    pub paper_system: Option<String>,
+    /// Why there are no paper values (empty when there are).
+    pub paper_note: String,
+    /// Stress ratio k, level in the central region.
+    pub k_fitted: Compared,
+    /// A of v_r = -A/r (Eq. 4), cm^2/s.
+    #[serde(rename = "A_fitted")]
+    pub a_fitted: Compared,
+    /// Savage's A (Eq. 8) with the fitted k, exit at r1 + d_p/2, free surface at the
+    /// measured r2 (cm^2/s); its error is that of k carried through Eq. 8.
+    #[serde(rename = "A_savage")]
+    pub a_savage: Compared,
+    /// Mass flow rate (g/s).
+    pub mdot_g_per_s: Compared,
+    /// What the standard errors are: the spread over seeds, or for one run the fits' own
+    /// errors (A, k) and batch means over time (mdot).
+    pub error_source: String,
+}
+
+/// A system whose runs could not be analysed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TableTwoFailure {
+    /// The system's folder name.
+    pub system: String,
+    /// Why.
+    pub error: String,
+}
+
+/// The regenerated Table II.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TableTwoFromRuns {
+    /// The study folder.
+    pub runs_dir: PathBuf,
+    /// One row per system analysed, in name order.
+    pub rows: Vec<TableTwoRunRow>,
+    /// Systems that were found but could not be analysed.
+    pub failures: Vec<TableTwoFailure>,
+}
+
+/// The Table II row a scene can be compared with: the catalogued system of its name, if the
+/// scene is that system at its scale (seed aside). Returns the row or the reason there is
+/// none.
+pub fn paper_row(scene: &HopperScene) -> Result<std::result::Result<TableTwoRow, String>> {
+    let base = scene.name.split('-').next().unwrap_or(&scene.name);
+    let catalogued = match system(base) {
+        Ok(s) => s,
+        Err(SceneError::UnknownSystem(_)) => {
+            return Ok(Err(format!("`{}` is not a Table I system", scene.name)));
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let mut want = catalogued.at_scale(scene.scale);
+    want.seed = scene.seed;
+    if want != *scene {
+        return Ok(Err(format!(
+            "scene `{}` differs from Table I's {base} at {} scale",
+            scene.name,
+            scene.scale.name()
+        )));
+    }
+    match table_two_row(base)? {
+        Some(row) => Ok(Ok(row)),
+        None => Ok(Err(format!("{base} has no Table II row"))),
+    }
+}
+
+/// Savage's A with k +- its standard error: half the change of A, as its standard error.
+fn a_savage_se(s: &SystemResult) -> Option<f64> {
+    let sum = &s.analysis.summary;
+    let (k, se) = (sum.k_fitted?, sum.k_se.filter(|e| e.is_finite())?);
+    let a = |k: f64| {
+        SavageModel::new(k, s.scene.savage_exit_radius(), sum.r2_cm, 1.0, s.scene.g)
+            .ok()
+            .map(|m| m.velocity_constant())
+    };
+    Some(0.5 * (a(k + se)? - a(k - se)?).abs())
+}
+
+/// One system's row.
+pub fn row(s: &SystemResult) -> Result<TableTwoRunRow> {
+    let sum = &s.analysis.summary;
+    let paper = paper_row(&s.scene)?;
+    let p = paper.as_ref().ok();
+    Ok(TableTwoRunRow {
+        system: s.name.clone(),
+        scene: s.scene.name.clone(),
+        scale: s.scene.scale.name().to_string(),
+        runs: sum.runs,
+        paper_system: p.map(|r| r.system.clone()),
+        paper_note: paper.as_ref().err().cloned().unwrap_or_default(),
+        k_fitted: Compared::new(sum.k_fitted, sum.k_se, p.map(|r| r.k_fitted)),
+        a_fitted: Compared::new(sum.a_fitted, sum.a_fitted_se, p.map(|r| r.a_fitted)),
+        a_savage: Compared::new(sum.a_savage, a_savage_se(s), p.map(|r| r.a_savage)),
+        mdot_g_per_s: Compared::new(sum.mdot_g_per_s, sum.mdot_se, p.map(|r| r.mdot)),
+        error_source: if sum.runs >= 2 {
+            format!("seed-to-seed spread over {} runs", sum.runs)
+        } else {
+            "one run: fit errors (A, k), batch means over time (mdot)".to_string()
+        },
+    })
+}
+
+/// Table II from an analysed study. Refuses a study with no system analysed (naming the
+/// failures).
+pub fn table_two_from_study(study: &Study) -> Result<TableTwoFromRuns> {
+    if study.systems.is_empty() {
+        let why: Vec<String> = study
+            .failures
+            .iter()
+            .map(|f| format!("{}: {}", f.name, f.error))
+            .collect();
+        bail!(
+            "{}: no system could be analysed\n{}",
+            study.dir.display(),
+            why.join("\n")
+        );
+    }
+    Ok(TableTwoFromRuns {
+        runs_dir: study.dir.clone(),
+        rows: study.systems.iter().map(row).collect::<Result<_>>()?,
+        failures: study
+            .failures
+            .iter()
+            .map(|f| TableTwoFailure {
+                system: f.name.clone(),
+                error: f.error.clone(),
+            })
+            .collect(),
+    })
+}
+
+/// The four compared quantities of a row, with their column stems and precision.
+fn quantities(r: &TableTwoRunRow) -> [(&'static str, &Compared, usize); 4] {
+    [
+        ("k_fitted", &r.k_fitted, 3),
+        ("A_fitted", &r.a_fitted, 2),
+        ("A_savage", &r.a_savage, 2),
+        ("mdot_g_per_s", &r.mdot_g_per_s, 2),
+    ]
+}
+
+fn value_pm(c: &Compared, prec: usize, pm: &str) -> String {
+    match (c.value, c.se) {
+        (Some(v), Some(e)) => format!("{v:.prec$}{pm}{e:.prec$}"),
+        (Some(v), None) => format!("{v:.prec$}"),
+        _ => "-".into(),
+    }
+}
+
+fn opt(v: Option<f64>, prec: usize) -> String {
+    v.map_or("-".into(), |v| format!("{v:.prec$}"))
+}
+
+fn pct(v: Option<f64>, percent: &str) -> String {
+    v.map_or("-".into(), |v| format!("{:+.1}{percent}", 100.0 * v))
+}
+
+impl TableTwoFromRuns {
+    /// A Markdown table: per quantity the measured value +- standard error, the paper's value
+    /// and the relative difference.
+    pub fn markdown(&self) -> String {
+        let headers = [
+            "system",
+            "scene",
+            "runs",
+            "k",
+            "k paper",
+            "diff",
+            "A (cm^2/s)",
+            "A paper",
+            "diff",
+            "A_savage (cm^2/s)",
+            "A_savage paper",
+            "diff",
+            "mdot (g/s)",
+            "mdot paper",
+            "diff",
+        ];
+        let rows: Vec<Vec<String>> = self
+            .rows
+            .iter()
+            .map(|r| {
+                let mut cells = vec![r.system.clone(), r.scene.clone(), r.runs.to_string()];
+                for (_, c, prec) in quantities(r) {
+                    cells.push(value_pm(c, prec, " +- "));
+                    cells.push(opt(c.paper, prec));
+                    cells.push(pct(c.rel_diff, " %"));
+                }
+                cells
+            })
+            .collect();
+        let mut s = markdown(&headers, &rows);
+        for r in &self.rows {
+            if !r.paper_note.is_empty() {
+                s.push_str(&format!(
+                    "\n{}: no paper values ({}).",
+                    r.system, r.paper_note
+                ));
+            } else if r.scale != "full" {
+                s.push_str(&format!(
+                    "\n{}: {} scale, compared with the paper's full-scale values.",
+                    r.system, r.scale
+                ));
+            }
+        }
+        for f in &self.failures {
+            s.push_str(&format!("\n{}: not analysed: {}", f.system, f.error));
+        }
+        if let Some(r) = self.rows.first() {
+            s.push_str(&format!("\nErrors: {}.\n", r.error_source));
+        }
+        s
+    }
+
+    /// A LaTeX `tabular` of the same content.
+    pub fn latex(&self) -> String {
+        let esc = |t: &str| t.replace('_', "\\_").replace('%', "\\%");
+        let mut s = String::from(
+            "\\begin{tabular}{llr rrr rrr rrr rrr}\n\\hline\n\
+             System & Scene & Runs & $k$ & paper & diff & $A$ (cm$^2$/s) & paper & diff & \
+             $A_\\mathrm{Savage}$ (cm$^2$/s) & paper & diff & $\\dot m$ (g/s) & paper & diff \\\\\n\
+             \\hline\n",
+        );
+        for r in &self.rows {
+            let mut cells = vec![esc(&r.system), esc(&r.scene), r.runs.to_string()];
+            for (_, c, prec) in quantities(r) {
+                cells.push(format!("${}$", value_pm(c, prec, " \\pm ")));
+                cells.push(opt(c.paper, prec));
+                cells.push(pct(c.rel_diff, "\\%"));
+            }
+            s.push_str(&cells.join(" & "));
+            s.push_str(" \\\\\n");
+        }
+        s.push_str("\\hline\n\\end{tabular}\n");
+        s
+    }
+
+    /// The table as a polars frame: per quantity `<q>`, `<q>_se`, `<q>_paper`,
+    /// `<q>_rel_diff` (NaN where absent).
+    pub fn frame(&self) -> Result<polars::prelude::DataFrame> {
+        let text = |f: &dyn Fn(&TableTwoRunRow) -> String| -> Vec<String> {
+            self.rows.iter().map(f).collect()
+        };
+        let mut cols = vec![
+            TableColumn::Str("system", text(&|r| r.system.clone())),
+            TableColumn::Str("scene", text(&|r| r.scene.clone())),
+            TableColumn::Str("scale", text(&|r| r.scale.clone())),
+            TableColumn::F64("runs", self.rows.iter().map(|r| r.runs as f64).collect()),
+        ];
+        const NAMES: [[&str; 4]; 4] = [
+            [
+                "k_fitted",
+                "k_fitted_se",
+                "k_fitted_paper",
+                "k_fitted_rel_diff",
+            ],
+            [
+                "A_fitted",
+                "A_fitted_se",
+                "A_fitted_paper",
+                "A_fitted_rel_diff",
+            ],
+            [
+                "A_savage",
+                "A_savage_se",
+                "A_savage_paper",
+                "A_savage_rel_diff",
+            ],
+            [
+                "mdot_g_per_s",
+                "mdot_g_per_s_se",
+                "mdot_g_per_s_paper",
+                "mdot_g_per_s_rel_diff",
+            ],
+        ];
+        for (q, names) in NAMES.iter().enumerate() {
+            let pick = |f: &dyn Fn(&Compared) -> Option<f64>| -> Vec<f64> {
+                self.rows
+                    .iter()
+                    .map(|r| f(quantities(r)[q].1).unwrap_or(f64::NAN))
+                    .collect()
+            };
+            cols.push(TableColumn::F64(names[0], pick(&|c| c.value)));
+            cols.push(TableColumn::F64(names[1], pick(&|c| c.se)));
+            cols.push(TableColumn::F64(names[2], pick(&|c| c.paper)));
+            cols.push(TableColumn::F64(names[3], pick(&|c| c.rel_diff)));
+        }
+        cols.push(TableColumn::Str(
+            "paper_note",
+            text(&|r| r.paper_note.clone()),
+        ));
+        cols.push(TableColumn::Str(
+            "error_source",
+            text(&|r| r.error_source.clone()),
+        ));
+        frame(cols)
+    }
+
+    /// Writes the table: to one file when `out` ends in `.md`, `.csv`, `.parquet` or `.tex`,
+    /// else into the folder `out` as `table2.md`, `table2.csv` and `table2.tex`. Returns the
+    /// files written.
+    pub fn write(&self, out: &Path) -> Result<Vec<PathBuf>> {
+        let ext = out
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let files: Vec<PathBuf> = match ext.as_deref() {
+            Some("md" | "csv" | "parquet" | "tex") => vec![out.to_path_buf()],
+            Some(other) => bail!(
+                "{}: unknown table format `.{other}`; expected .md, .csv, .parquet, .tex or a folder",
+                out.display()
+            ),
+            None => ["table2.md", "table2.csv", "table2.tex"]
+                .iter()
+                .map(|f| out.join(f))
+                .collect(),
+        };
+        for f in &files {
+            if let Some(dir) = f.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("creating {}", dir.display()))?;
+            }
+            match f.extension().and_then(|e| e.to_str()) {
+                Some("md") => std::fs::write(f, self.markdown()),
+                Some("tex") => std::fs::write(f, self.latex()),
+                _ => {
+                    write_table(&mut self.frame()?, f)?;
+                    Ok(())
+                }
+            }
+            .with_context(|| format!("writing {}", f.display()))?;
+        }
+        Ok(files)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn catalogued_scenes_match_and_changed_ones_do_not() {
+        let s2 = system("S2").unwrap();
+        assert_eq!(paper_row(&s2).unwrap().unwrap().a_fitted, 103.315);
+        let mut ci = s2.at_scale(crate::scene::Scale::Ci);
+        ci.seed = 7;
+        assert_eq!(paper_row(&ci).unwrap().unwrap().system, "S2");
+        let mut changed = ci.clone();
+        changed.geometry.d0 = 0.9;
+        assert!(
+            paper_row(&changed)
+                .unwrap()
+                .unwrap_err()
+                .contains("differs")
+        );
+        let mut custom = s2;
+        custom.name = "wide".into();
+        assert!(
+            paper_row(&custom)
+                .unwrap()
+                .unwrap_err()
+                .contains("not a Table I")
+        );
+    }
+
+    #[test]
+    fn relative_difference_and_missing_values() {
+        let c = Compared::new(Some(110.0), Some(f64::NAN), Some(100.0));
+        assert!((c.rel_diff.unwrap() - 0.1).abs() < 1e-12);
+        assert_eq!(c.se, None);
+        assert_eq!(Compared::new(None, None, Some(1.0)).rel_diff, None);
+        assert_eq!(value_pm(&c, 1, " +- "), "110.0");
+        assert_eq!(pct(c.rel_diff, " %"), "+10.0 %");
+    }
+}

@@ -1,0 +1,164 @@
+//! `hopper-fit table2 --runs DIR` end to end on a folder built from the committed LAMMPS
+//! reference run: `DIR/S2/1` (a Table I system at ci scale) and `DIR/wide` (the same run under
+//! a scene name that is not in Table I). About 2 s.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const RUN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reference_data/lammps/S2-ci");
+
+fn study_dir() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let run = Path::new(RUN);
+    std::fs::create_dir_all(dir.path().join("S2")).unwrap();
+    std::os::unix::fs::symlink(run, dir.path().join("S2/1")).unwrap();
+    let wide = dir.path().join("wide");
+    std::fs::create_dir_all(&wide).unwrap();
+    std::os::unix::fs::symlink(run.join("dumps"), wide.join("dumps")).unwrap();
+    std::fs::copy(run.join("count.txt"), wide.join("count.txt")).unwrap();
+    let scene = std::fs::read_to_string(run.join("scene.toml")).unwrap();
+    std::fs::write(
+        wide.join("scene.toml"),
+        scene.replace("name = \"S2-ci\"", "name = \"wide\""),
+    )
+    .unwrap();
+    dir
+}
+
+fn hopper_fit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn num(v: &serde_json::Value) -> f64 {
+    v.as_f64()
+        .unwrap_or_else(|| panic!("expected a number, got {v}"))
+}
+
+#[test]
+fn table2_from_runs_beside_the_paper() {
+    let dir = study_dir();
+    let out = dir.path().join("table");
+    let d = dir.path().to_str().unwrap();
+    let o = hopper_fit(&[
+        "table2",
+        "--runs",
+        d,
+        "--json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert!(json["failures"].as_array().unwrap().is_empty());
+
+    // The same numbers as the single-run analysis of the same dumps.
+    let single = hopper_fit(&[
+        "--dumps",
+        &format!("{RUN}/dumps"),
+        "--out",
+        dir.path().join("single").to_str().unwrap(),
+        "--json",
+        "--quiet",
+    ]);
+    assert!(single.status.success());
+    let single: serde_json::Value = serde_json::from_slice(&single.stdout).unwrap();
+
+    let s2 = &rows[0];
+    assert_eq!(s2["system"], "S2");
+    assert_eq!(
+        (s2["scene"].as_str(), s2["scale"].as_str()),
+        (Some("S2-ci"), Some("ci"))
+    );
+    assert_eq!(s2["paper_system"], "S2");
+    for (col, key, paper) in [
+        ("k_fitted", "k_fitted", 2.28),
+        ("A_fitted", "A_fitted", 103.315),
+        ("A_savage", "A_savage", 140.674),
+        ("mdot_g_per_s", "mdot_g_per_s", 76.44),
+    ] {
+        let c = &s2[col];
+        let v = num(&c["value"]);
+        assert_eq!(v, num(&single[key]), "{col}");
+        assert_eq!(num(&c["paper"]), paper, "{col}");
+        assert!(
+            (num(&c["rel_diff"]) - (v / paper - 1.0)).abs() < 1e-12,
+            "{col}"
+        );
+        let se = num(&c["se"]);
+        assert!(se > 0.0 && se < 0.1 * v, "{col}: se {se}");
+    }
+    assert_eq!(num(&s2["A_fitted"]["se"]), num(&single["A_fitted_se"]));
+    assert_eq!(num(&s2["mdot_g_per_s"]["se"]), num(&single["mdot_se"]));
+
+    let wide = &rows[1];
+    assert_eq!(wide["system"], "wide");
+    assert!(wide["paper_system"].is_null());
+    assert!(wide["A_fitted"]["paper"].is_null() && wide["A_fitted"]["rel_diff"].is_null());
+    assert!(
+        wide["paper_note"]
+            .as_str()
+            .unwrap()
+            .contains("not a Table I system")
+    );
+    assert_eq!(
+        num(&wide["A_fitted"]["value"]),
+        num(&s2["A_fitted"]["value"])
+    );
+
+    // Markdown, CSV and LaTeX in the folder.
+    let md = std::fs::read_to_string(out.join("table2.md")).unwrap();
+    assert!(
+        md.lines()
+            .next()
+            .unwrap()
+            .starts_with("| system | scene | runs | k |")
+    );
+    assert!(md.contains("| S2 | S2-ci | 1 |") && md.contains("103.31"));
+    let csv = std::fs::read_to_string(out.join("table2.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for c in [
+        "system",
+        "A_fitted",
+        "A_fitted_se",
+        "A_fitted_paper",
+        "A_fitted_rel_diff",
+    ] {
+        assert!(header.contains(&c), "CSV lacks {c}: {header:?}");
+    }
+    assert_eq!(csv.lines().count(), 3);
+    let tex = std::fs::read_to_string(out.join("table2.tex")).unwrap();
+    assert!(tex.starts_with("\\begin{tabular}") && tex.contains("S2 & S2-ci & 1 & $2.302 \\pm"));
+    assert!(tex.trim_end().ends_with("\\end{tabular}"));
+
+    // One file by its extension.
+    let one = dir.path().join("t.csv");
+    let o = hopper_fit(&[
+        "table2",
+        "--runs",
+        d,
+        "--quiet",
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read_to_string(&one).unwrap(), csv);
+}
+
+#[test]
+fn table2_refuses_a_folder_without_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir_all(dir.path().join("S2/1")).unwrap();
+    let o = hopper_fit(&["table2", "--runs", dir.path().to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("no runs found"), "{err}");
+    let o = hopper_fit(&["table2", "--runs", "/nonexistent/study"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a folder"));
+    let o = hopper_fit(&["table2"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--runs DIR"));
+}
