@@ -59,6 +59,25 @@ fn savage_assumptions_hold_on_the_lammps_reference_run() {
     );
     let f = s.exit_stress_fraction.unwrap();
     assert!(f > 0.05 && f < 0.9, "exit stress fraction {f}");
+    // One run: the per-bin errors come from its time blocks, and say so.
+    let avg = a.profile.as_ref().unwrap();
+    assert_eq!(
+        avg.se_source,
+        hopper_fit::cg::ErrorSource::TimeBlocks {
+            n: s.frames_used as usize
+        }
+    );
+    assert!(
+        s.profile_se_source.contains("time blocks"),
+        "{}",
+        s.profile_se_source
+    );
+    assert!(avg.se.sigma_rr[imax] > 0.0 && avg.se.sigma_rr[imax] < 0.2 * p.sigma_rr[imax]);
+    let fse = s.exit_stress_fraction_se.unwrap();
+    assert!(
+        fse.is_finite() && fse > 0.0 && fse < f,
+        "exit fraction se {fse}"
+    );
     // Steady discharge found, static bed found, mass flow rate positive with an error bar.
     assert_eq!(s.steady_window_s.len(), 1);
     assert!(s.frames_used >= 10 && s.static_frames_used >= 1);

@@ -143,18 +143,24 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         for w in &s.steady_window_s {
             println!("| steady window (s) | {:.4} .. {:.4} |", w[0], w[1]);
         }
+        println!("| profile error bars | {} |", s.profile_se_source);
         if let Some(p) = &analysis.profile {
             println!();
             println!("Radial profile during flow (every 4th bin):");
             println!();
-            println!("| r (cm) | v_r (cm/s) | phi | sigma_rr (dyn/cm^2) | k |");
-            println!("|---|---|---|---|---|");
+            println!("| r (cm) | v_r (cm/s) | phi | sigma_rr (dyn/cm^2) | se | k |");
+            println!("|---|---|---|---|---|---|");
             let m = &p.mean;
             for b in (0..m.len()).step_by(4) {
                 if m.phi[b].is_finite() && m.phi[b] > 0.0 {
                     println!(
-                        "| {:.2} | {:.2} | {:.3} | {:.1} | {:.3} |",
-                        m.r[b], m.v_r[b], m.phi[b], m.sigma_rr[b], m.stress_ratio[b]
+                        "| {:.2} | {:.2} | {:.3} | {:.1} | {:.1} | {:.3} |",
+                        m.r[b],
+                        m.v_r[b],
+                        m.phi[b],
+                        m.sigma_rr[b],
+                        p.se.sigma_rr[b],
+                        m.stress_ratio[b]
                     );
                 }
             }
