@@ -204,7 +204,35 @@ fn rms_rel(pred: &[f64], data: &[f64], scale: f64) -> Option<f64> {
     (!d.is_empty() && scale > 0.0).then(|| (d.iter().sum::<f64>() / d.len() as f64).sqrt())
 }
 
-/// Analyses the runs of one system: averages, fits, theory.
+/// Reads the runs of one system (each once, [`analyse_run`]) and analyses them together
+/// ([`analyse`]). With several runs each one's time blocks are dropped as soon as it is read,
+/// so memory holds one run's blocks at a time.
+pub fn analyse_runs(
+    files: &[RunFiles],
+    scene: &HopperScene,
+    opts: &RunOptions,
+) -> Result<Analysis> {
+    let mut results = Vec::with_capacity(files.len());
+    for f in files {
+        if opts.progress {
+            eprintln!(
+                "run {}: {} particle dumps, {} contact dumps",
+                f.dir.display(),
+                f.particles.len(),
+                f.contacts.len()
+            );
+        }
+        let mut r = analyse_run(f, scene, opts)?;
+        if files.len() > 1 {
+            r.drop_blocks();
+        }
+        results.push(r);
+    }
+    analyse(results, scene)
+}
+
+/// Analyses the runs of one system: averages, fits, theory. The per-block fields of the runs
+/// are used for the error bars of a single run and dropped from [`Analysis::runs`].
 pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
     let mut s = Summary {
         system: scene.name.clone(),
@@ -439,6 +467,8 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
         );
         Some(statics.combine()?)
     };
+    let mut runs = runs;
+    runs.iter_mut().for_each(RunResult::drop_blocks);
     Ok(Analysis {
         summary: s,
         profile,

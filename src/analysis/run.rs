@@ -204,6 +204,16 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
 }
 
 impl RunResult {
+    /// Drops the per-block fields, which only a system of one run needs (for its error bars):
+    /// with many seeds they would hold up to `MAP_MAX_BLOCKS` maps per run in memory.
+    pub fn drop_blocks(&mut self) {
+        self.flow_profile_blocks = Vec::new();
+        self.flow_map_blocks = Vec::new();
+        if let Some((_, _, b)) = &mut self.static_bed {
+            *b = Vec::new();
+        }
+    }
+
     /// A run's result from what `cg::RunAnalyzer` measured on it (the frames may come from
     /// files, as in [`analyse_run`], or from memory).
     pub fn from_analysis(

@@ -1,6 +1,6 @@
 //! Many systems at once: a study folder is searched for run folders, the runs are grouped into
-//! systems, and each system goes through the one analysis path ([`super::analyse_run`] per
-//! run, [`super::analyse`] over its seeds), with a progress bar over the systems.
+//! systems, and each system goes through the one analysis path ([`super::analyse_runs`]: each
+//! run read once, then its seeds averaged and fitted), with a progress bar over the systems.
 //!
 //! Layouts accepted (`DIR` is the folder given):
 //! - `DIR/<system>/<seed>/` as `hopper-fit deck --all` plus the LAMMPS runner, or
@@ -21,8 +21,8 @@ use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::discover::{RunFiles, discover, load_scene};
-use super::run::{RunOptions, analyse_run};
-use super::{Analysis, analyse};
+use super::run::RunOptions;
+use super::{Analysis, analyse_runs};
 use crate::io::{FileKind, detect_kind};
 use crate::scene::HopperScene;
 
@@ -253,12 +253,8 @@ pub fn system_scene(system: &SystemRuns) -> Result<HopperScene> {
 /// Analyses one system: every run read once, then the seeds averaged and fitted.
 pub fn analyse_system(system: &SystemRuns, opts: &RunOptions) -> Result<SystemResult> {
     let scene = system_scene(system)?;
-    let mut results = Vec::with_capacity(system.runs.len());
-    for files in &system.runs {
-        results.push(analyse_run(files, &scene, opts)?);
-    }
-    let analysis = analyse(results, &scene)
-        .with_context(|| format!("{}: averaging its runs", system.dir.display()))?;
+    let analysis = analyse_runs(&system.runs, &scene, opts)
+        .with_context(|| format!("{}: analysing its runs", system.dir.display()))?;
     Ok(SystemResult {
         name: system.name.clone(),
         dir: system.dir.clone(),

@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::SceneArgs;
 use super::scene_args::load_scene;
-use crate::analysis::{RunOptions, analyse, analyse_run, discover, output};
+use crate::analysis::{RunOptions, analyse_runs, discover, output};
 use crate::cg::{AnalysisOptions, Apex};
 
 /// Arguments of the analysis.
@@ -78,19 +78,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         threads: a.threads,
         progress: !a.quiet && !a.json,
     };
-    let mut results = Vec::new();
-    for files in &runs {
-        if opts.progress {
-            eprintln!(
-                "run {}: {} particle dumps, {} contact dumps",
-                files.dir.display(),
-                files.particles.len(),
-                files.contacts.len()
-            );
-        }
-        results.push(analyse_run(files, &scene, &opts)?);
-    }
-    let analysis = analyse(results, &scene)?;
+    let analysis = analyse_runs(&runs, &scene, &opts)?;
     output::write(&analysis, &a.out)?;
     let s = &analysis.summary;
     if a.json {
