@@ -16,8 +16,11 @@ const RUN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reference_data/lammps/S2
 pub fn study_dir() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let run = Path::new(RUN);
-    std::fs::create_dir_all(dir.path().join("S2")).unwrap();
-    std::os::unix::fs::symlink(run, dir.path().join("S2/1")).unwrap();
+    // A system folder that is itself a link keeps the link's name, not its target's (the
+    // target, real/target/1, is deeper than runs are searched).
+    std::fs::create_dir_all(dir.path().join("real/target")).unwrap();
+    std::os::unix::fs::symlink(run, dir.path().join("real/target/1")).unwrap();
+    std::os::unix::fs::symlink(dir.path().join("real/target"), dir.path().join("S2")).unwrap();
     let direct = dir.path().join("direct");
     std::fs::create_dir_all(&direct).unwrap();
     std::os::unix::fs::symlink(run.join("dumps"), direct.join("dumps")).unwrap();

@@ -197,10 +197,12 @@ pub fn discover_study(dir: &Path) -> Result<Vec<SystemRuns>> {
             Some(c) => dir.join(c),
             None => dir.to_path_buf(),
         };
+        // The name as laid out in DIR (a symlinked system keeps its link's name); only a
+        // DIR such as `.` needs resolving.
         let name = sys_dir
-            .canonicalize()
-            .unwrap_or_else(|_| sys_dir.clone())
             .file_name()
+            .map(std::ffi::OsStr::to_os_string)
+            .or_else(|| sys_dir.canonicalize().ok()?.file_name().map(Into::into))
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| sys_dir.display().to_string());
         let mut runs = discover(&inputs)
