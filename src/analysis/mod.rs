@@ -68,7 +68,9 @@ pub struct Summary {
     pub mdot_g_per_s: Option<f64>,
     /// Its standard error: spread over runs / sqrt(runs), or the batch-means error of one run.
     pub mdot_se: Option<f64>,
-    /// sigma_rr at the exit over its maximum (Fig. 7).
+    /// sigma_rr at the exit over its maximum (Fig. 7): the total sigma_rr (streaming
+    /// included) of the first bin above r1, [r1, r1 + d_p], over the largest bin value. It
+    /// depends on the fill height: 0.55 on the 4 cm ci bed, 0.62 on a 2.5 cm bed (README).
     pub exit_stress_fraction: Option<f64>,
     /// Its standard error.
     pub exit_stress_fraction_se: Option<f64>,

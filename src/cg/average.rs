@@ -181,19 +181,11 @@ mod tests {
     /// plus the mean eps of its frames, so the per-bin SE from the blocks must be
     /// std(block eps) / sqrt(blocks), and in expectation sigma / sqrt(frames).
     fn noisy_run(n: usize, sigma: f64, block_frames: usize) -> (RunAverage, Vec<f64>) {
-        use crate::cg::{Accumulator, Apex, BlockedAccumulator, CgOptions, FrameRef};
-        use crate::cg::{RadialBins, StressSource, flow::SteadyWindow};
+        use crate::cg::{BlockedAccumulator, FrameRef, flow::SteadyWindow};
         use crate::frame::ParticleFrame;
         use rand::{Rng, SeedableRng};
         let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-        let acc = Accumulator::new(
-            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
-            CgOptions {
-                apex: Apex::default(),
-                stress: StressSource::None,
-                rho_p: 2.5,
-            },
-        );
+        let acc = super::super::window::tests::radial_template();
         let mut blocked = BlockedAccumulator::new(acc, block_frames, 1024);
         let radii: Vec<f64> = (0..20).map(|i| 1.05 + 0.1 * i as f64).collect();
         let mut eps = Vec::with_capacity(n);

@@ -147,10 +147,22 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::cg::{Apex, CgOptions, RadialBins, StressSource};
     use crate::frame::ParticleFrame;
+
+    /// Annular bins of 0.1 cm from r = 1 to 3 in a 0.5 rad wedge, streaming stress only.
+    pub(crate) fn radial_template() -> Accumulator<RadialBins> {
+        Accumulator::new(
+            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
+            CgOptions {
+                apex: Apex::default(),
+                stress: StressSource::None,
+                rho_p: 2.5,
+            },
+        )
+    }
 
     fn frame(k: u64) -> ParticleFrame {
         ParticleFrame {
@@ -166,14 +178,7 @@ mod tests {
 
     #[test]
     fn blocks_coalesce_and_windows_snap_to_them() {
-        let acc = Accumulator::new(
-            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
-            CgOptions {
-                apex: Apex::default(),
-                stress: StressSource::None,
-                rho_p: 2.5,
-            },
-        );
+        let acc = radial_template();
         let mut b = BlockedAccumulator::new(acc, 1, 4);
         let frames: Vec<ParticleFrame> = (0..10).map(frame).collect();
         for f in &frames {
@@ -187,14 +192,7 @@ mod tests {
             .unwrap();
         }
         assert_eq!(b.frames(), 10);
-        let acc2 = Accumulator::new(
-            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
-            CgOptions {
-                apex: Apex::default(),
-                stress: StressSource::None,
-                rho_p: 2.5,
-            },
-        );
+        let acc2 = radial_template();
         let mut c = BlockedAccumulator::new(acc2, 1, 4);
         let refs: Vec<FrameRef> = frames
             .iter()
