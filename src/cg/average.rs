@@ -119,6 +119,9 @@ pub fn average_runs(runs: &[CgFields]) -> Result<RunAverage, CgError> {
 /// One run's window average `mean` with standard errors from its time blocks: per bin and
 /// column, s / sqrt(n) over the blocks' own fields (each block coarse-grained on its own, the
 /// derived columns derived per block), the same estimate [`average_runs`] makes over seeds.
+/// A block's streaming stress is taken about its own mean velocity, so its spread, not its
+/// level, is what is used. Blocks are treated as independent: with frames closer than the
+/// correlation time the error is too small.
 /// With fewer than 2 blocks the errors are NaN and the source [`ErrorSource::None`]. Refuses
 /// blocks on other bins than `mean`.
 pub fn average_blocks(mean: CgFields, blocks: &[CgFields]) -> Result<RunAverage, CgError> {
