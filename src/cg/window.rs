@@ -123,13 +123,21 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
         self.blocks.iter().map(|b| b.acc.frames()).sum()
     }
 
+    /// The blocks that lie wholly inside the window, in time order: their spread gives the
+    /// per-bin standard error of a single run (batch means, [`super::average_blocks`]).
+    pub fn window_blocks(&self, w: &SteadyWindow) -> Vec<&Accumulator<B>> {
+        self.blocks
+            .iter()
+            .filter(|b| w.contains(b.t_first) && w.contains(b.t_last))
+            .map(|b| &b.acc)
+            .collect()
+    }
+
     /// Merges the blocks that lie wholly inside the window; refuses a window with none.
     pub fn window(&self, w: &SteadyWindow) -> Result<Accumulator<B>, CgError> {
         let mut out = self.template.clone();
-        for b in &self.blocks {
-            if w.contains(b.t_first) && w.contains(b.t_last) {
-                out.merge(&b.acc)?;
-            }
+        for b in self.window_blocks(w) {
+            out.merge(b)?;
         }
         if out.frames() == 0 {
             return Err(CgError::NoFrames);
@@ -139,10 +147,22 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::cg::{Apex, CgOptions, RadialBins, StressSource};
     use crate::frame::ParticleFrame;
+
+    /// Annular bins of 0.1 cm from r = 1 to 3 in a 0.5 rad wedge, streaming stress only.
+    pub(crate) fn radial_template() -> Accumulator<RadialBins> {
+        Accumulator::new(
+            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
+            CgOptions {
+                apex: Apex::default(),
+                stress: StressSource::None,
+                rho_p: 2.5,
+            },
+        )
+    }
 
     fn frame(k: u64) -> ParticleFrame {
         ParticleFrame {
@@ -158,14 +178,7 @@ mod tests {
 
     #[test]
     fn blocks_coalesce_and_windows_snap_to_them() {
-        let acc = Accumulator::new(
-            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
-            CgOptions {
-                apex: Apex::default(),
-                stress: StressSource::None,
-                rho_p: 2.5,
-            },
-        );
+        let acc = radial_template();
         let mut b = BlockedAccumulator::new(acc, 1, 4);
         let frames: Vec<ParticleFrame> = (0..10).map(frame).collect();
         for f in &frames {
@@ -179,14 +192,7 @@ mod tests {
             .unwrap();
         }
         assert_eq!(b.frames(), 10);
-        let acc2 = Accumulator::new(
-            RadialBins::from_exit(1.0, 3.0, 0.1, 0.5, 1.0),
-            CgOptions {
-                apex: Apex::default(),
-                stress: StressSource::None,
-                rho_p: 2.5,
-            },
-        );
+        let acc2 = radial_template();
         let mut c = BlockedAccumulator::new(acc2, 1, 4);
         let refs: Vec<FrameRef> = frames
             .iter()

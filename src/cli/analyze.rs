@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::SceneArgs;
 use super::scene_args::load_scene;
-use crate::analysis::{RunOptions, analyse, analyse_run, discover, output};
+use crate::analysis::{RunOptions, analyse_runs, discover, output};
 use crate::cg::{AnalysisOptions, Apex};
 
 /// Arguments of the analysis.
@@ -78,19 +78,7 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         threads: a.threads,
         progress: !a.quiet && !a.json,
     };
-    let mut results = Vec::new();
-    for files in &runs {
-        if opts.progress {
-            eprintln!(
-                "run {}: {} particle dumps, {} contact dumps",
-                files.dir.display(),
-                files.particles.len(),
-                files.contacts.len()
-            );
-        }
-        results.push(analyse_run(files, &scene, &opts)?);
-    }
-    let analysis = analyse(results, &scene)?;
+    let analysis = analyse_runs(&runs, &scene, &opts)?;
     output::write(&analysis, &a.out)?;
     let s = &analysis.summary;
     if a.json {
@@ -143,18 +131,24 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         for w in &s.steady_window_s {
             println!("| steady window (s) | {:.4} .. {:.4} |", w[0], w[1]);
         }
+        println!("| profile error bars | {} |", s.profile_se_source);
         if let Some(p) = &analysis.profile {
             println!();
             println!("Radial profile during flow (every 4th bin):");
             println!();
-            println!("| r (cm) | v_r (cm/s) | phi | sigma_rr (dyn/cm^2) | k |");
-            println!("|---|---|---|---|---|");
+            println!("| r (cm) | v_r (cm/s) | phi | sigma_rr (dyn/cm^2) | se | k |");
+            println!("|---|---|---|---|---|---|");
             let m = &p.mean;
             for b in (0..m.len()).step_by(4) {
                 if m.phi[b].is_finite() && m.phi[b] > 0.0 {
                     println!(
-                        "| {:.2} | {:.2} | {:.3} | {:.1} | {:.3} |",
-                        m.r[b], m.v_r[b], m.phi[b], m.sigma_rr[b], m.stress_ratio[b]
+                        "| {:.2} | {:.2} | {:.3} | {:.1} | {:.1} | {:.3} |",
+                        m.r[b],
+                        m.v_r[b],
+                        m.phi[b],
+                        m.sigma_rr[b],
+                        p.se.sigma_rr[b],
+                        m.stress_ratio[b]
                     );
                 }
             }
