@@ -18,6 +18,7 @@ pub mod dem;
 pub mod fit;
 pub mod frame;
 pub mod io;
+pub mod plot;
 pub mod report;
 pub mod scene;
 pub mod theory;

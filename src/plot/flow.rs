@@ -1,0 +1,119 @@
+//! Fig. 3: the number of grains in the hopper and its rate of change against time, with the
+//! detected steady-discharge and static-bed windows.
+
+use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, Span, XyPanel};
+use super::style::label;
+use super::{Made, SystemData, skip};
+use crate::analysis::{Analysis, RunResult};
+use crate::cg::flow::count_rate;
+
+const NAME: &str = "fig03_dndt";
+/// Half-width (s) of the local slope giving dN/dt, as in the analysis's count table.
+const RATE_HALF_SPAN_S: f64 = 0.01;
+
+fn windows(run: &RunResult) -> Vec<Span> {
+    let mut spans = Vec::new();
+    if let Some((w, _)) = &run.flow {
+        spans.push(Span {
+            label: "steady window (detected)".into(),
+            x0: w.t_start,
+            x1: w.t_end,
+            alternate: false,
+        });
+    }
+    if let Some((w, _)) = &run.static_bed {
+        spans.push(Span {
+            label: "static-bed window".into(),
+            x0: w.t_start,
+            x1: w.t_end,
+            alternate: true,
+        });
+    }
+    spans
+}
+
+/// Fig. 3 for one system: (a) N(t) and (b) dN/dt of each run (seed), windows shaded.
+pub fn fig03_count(analysis: &Analysis) -> Made {
+    let runs: Vec<&RunResult> = analysis.runs.iter().filter(|r| r.count.len() > 2).collect();
+    let Some(first) = runs.first() else {
+        return Err(skip(
+            NAME,
+            "no particle-count series (count.txt or frames) with 3 or more points",
+        ));
+    };
+    let mut n = XyPanel::new(
+        "(a) grains in the hopper",
+        Axis::linear(label::T),
+        Axis::linear("N (grains)"),
+    );
+    let mut rate = XyPanel::new(
+        "(b) dN/dt",
+        Axis::linear(label::T),
+        Axis::linear("dN/dt (grains/s)"),
+    )
+    .legend_at(LegendAt::LowerLeft);
+    n.spans = windows(first);
+    rate.spans = windows(first);
+    for (i, r) in runs.iter().enumerate() {
+        let name = run_label(r, runs.len());
+        n = n.with(Series::new(&name, &r.count.t, &r.count.n, Mark::Line, i));
+        let dndt = count_rate(&r.count, RATE_HALF_SPAN_S);
+        rate = rate.with(Series::new(&name, &r.count.t, &dndt, Mark::Line, i));
+    }
+    Ok(Figure::new(
+        NAME,
+        &format!(
+            "Fig. 3 analogue: discharge of {} (count from {})",
+            analysis.summary.system,
+            source_name(first)
+        ),
+        2,
+        vec![Panel::Xy(n), Panel::Xy(rate)],
+    ))
+}
+
+fn run_label(r: &RunResult, runs: usize) -> String {
+    if runs == 1 {
+        "N(t)".to_string()
+    } else {
+        r.dir
+            .file_name()
+            .map(|f| format!("run {}", f.to_string_lossy()))
+            .unwrap_or_else(|| r.dir.display().to_string())
+    }
+}
+
+fn source_name(r: &RunResult) -> String {
+    std::path::Path::new(&r.count_source)
+        .file_name()
+        .map_or(r.count_source.clone(), |f| f.to_string_lossy().into_owned())
+}
+
+/// A panel of Fig. 3 across systems: dN/dt against time since the orifice opened (the
+/// first run of each system), one curve per system; `None` with fewer than 2 count series.
+pub fn dndt_panel(systems: &[SystemData], caption: &str) -> Option<XyPanel> {
+    let mut p = XyPanel::new(
+        caption,
+        Axis::linear("t - t_open (s)"),
+        Axis::linear("dN/dt (grains/s)"),
+    )
+    .legend_at(LegendAt::LowerRight);
+    for (i, s) in systems.iter().enumerate() {
+        let Some(r) = s.analysis.runs.iter().find(|r| r.count.len() > 2) else {
+            continue;
+        };
+        let t0 = open_time(r);
+        let t: Vec<f64> = r.count.t.iter().map(|t| t - t0).collect();
+        let dndt = count_rate(&r.count, RATE_HALF_SPAN_S);
+        p = p.with(Series::new(s.label, &t, &dndt, Mark::Line, i));
+    }
+    (p.series.len() >= 2).then_some(p)
+}
+
+/// Time the discharge starts: the last count before N first drops, else the first time.
+fn open_time(r: &RunResult) -> f64 {
+    let c = &r.count;
+    (1..c.len())
+        .find(|&i| c.n[i] < c.n[0])
+        .map_or(c.t[0], |i| c.t[i - 1])
+}

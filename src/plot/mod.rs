@@ -1,0 +1,130 @@
+//! The paper's figures, drawn with plotters from the project's own analysis results.
+//!
+//! Each figure function takes plain data (an [`Analysis`] and its scene, or several of them)
+//! and returns a [`Figure`] description, or a [`Skipped`] naming the data it lacks; never a
+//! blank image. [`render`] draws a description to PNG and SVG in one house style
+//! ([`style`]: embedded DejaVu Sans, Okabe-Ito palette, viridis maps). Figures of one system
+//! are in [`flow`], [`maps`], [`profiles`] and [`rheology`]; figures across systems in
+//! [`sweep`] and [`correlation`]; solver speed against error in [`work_precision`].
+
+pub mod correlation;
+pub mod flow;
+pub mod maps;
+pub mod profiles;
+pub mod render;
+pub mod rheology;
+pub mod spec;
+pub mod style;
+pub mod sweep;
+pub mod work_precision;
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+use crate::analysis::Analysis;
+use crate::scene::HopperScene;
+pub use render::render;
+pub use spec::{Axis, Figure, LegendAt, MapPanel, Mark, Panel, Series, Span, XyPanel};
+pub use style::Format;
+
+/// Errors of drawing.
+#[derive(Debug, Error)]
+pub enum PlotError {
+    /// The embedded font did not parse (a build defect).
+    #[error("the embedded font assets/fonts/DejaVuSans.ttf could not be registered")]
+    Font,
+    /// An unknown output format.
+    #[error("unknown figure format `{0}` (expected png or svg)")]
+    Format(String),
+    /// plotters failed to draw or write.
+    #[error("drawing failed: {0}")]
+    Draw(String),
+    /// A figure or panel had nothing to draw.
+    #[error("nothing to draw in {0}")]
+    Empty(String),
+    /// The output folder could not be created.
+    #[error("{0}: {1}")]
+    Io(PathBuf, std::io::Error),
+}
+
+/// A figure that was not made, and the data it needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Skipped {
+    /// File stem of the figure.
+    pub figure: String,
+    /// What is missing, one line.
+    pub missing: String,
+}
+
+impl std::fmt::Display for Skipped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} skipped: {}", self.figure, self.missing)
+    }
+}
+
+/// A figure description, or why there is none.
+pub type Made = Result<Figure, Skipped>;
+
+pub(crate) fn skip(figure: &str, missing: impl Into<String>) -> Skipped {
+    Skipped {
+        figure: figure.to_string(),
+        missing: missing.into(),
+    }
+}
+
+/// One analysed system: what the figures across systems take.
+#[derive(Debug, Clone, Copy)]
+pub struct SystemData<'a> {
+    /// Legend name (the system's name, e.g. `S2-ci`).
+    pub label: &'a str,
+    /// Its scene.
+    pub scene: &'a HopperScene,
+    /// Its analysis (averaged over seeds).
+    pub analysis: &'a Analysis,
+}
+
+/// The figures of one analysed system (Figs. 3, 4, 5/6-style profiles, 7, 8, 9, 12, 13, 14),
+/// in order; the ones its data cannot support come back as [`Skipped`].
+pub fn system_figures(analysis: &Analysis, scene: &HopperScene) -> Vec<Made> {
+    let one = [SystemData {
+        label: &scene.name,
+        scene,
+        analysis,
+    }];
+    vec![
+        flow::fig03_count(analysis),
+        maps::fig04_maps(analysis, scene),
+        profiles::profiles(&one),
+        profiles::fig07_exit_stress(analysis, scene),
+        profiles::fig08_static_bed(analysis, scene),
+        rheology::fig09_rheology(&one, "fig09_mu_phi_of_i", &[]),
+        profiles::fig12_savage_mu_i(analysis, scene),
+        rheology::fig13_mu_i_variants(analysis, scene),
+        profiles::fig14_mu_i_vs_data(&one),
+    ]
+}
+
+/// Draws every figure that was made into `dir`; returns the files written and the one-line
+/// messages of the figures skipped.
+pub fn write_all(
+    figures: Vec<Made>,
+    dir: &std::path::Path,
+    formats: &[Format],
+) -> Result<(Vec<PathBuf>, Vec<String>), PlotError> {
+    let mut files = Vec::new();
+    let mut skipped = Vec::new();
+    for f in figures {
+        match f {
+            Ok(fig) => match render(&fig, dir, formats) {
+                Ok(p) => files.extend(p),
+                Err(PlotError::Empty(what)) => {
+                    skipped.push(format!("{} skipped: nothing to draw in {what}", fig.name))
+                }
+                Err(e) => return Err(e),
+            },
+            Err(s) => skipped.push(s.to_string()),
+        }
+    }
+    Ok((files, skipped))
+}

@@ -1,0 +1,469 @@
+//! Figures across systems: which parameter each system varies from the base case (S2: d0 =
+//! 0.8 cm, theta_w = 30 deg, mu_p = 0.5, k_n = 2.568e6 dyn/cm, d_p = 0.1 cm), and the sweep
+//! figures built from that grouping (Figs. 3, 5-11, 14).
+
+use super::flow::dndt_panel;
+use super::profiles::{fig14_mu_i_vs_data, profile_series, profile_sweeps};
+use super::rheology::{fig09_rheology, fig11_rheology_vs_mu_p};
+use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, XyPanel};
+use super::style::label;
+use super::{Made, SystemData, skip};
+use crate::fit::exit_stress_fraction;
+use crate::scene::HopperScene;
+
+/// A parameter the paper varies from the base case (Table I).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Parameter {
+    /// Orifice width d0 (S1-S5).
+    D0,
+    /// Wedge angle theta_w at fixed d0 (S6-S9).
+    ThetaW,
+    /// Wedge angle and d0 together, r1 fixed (S20-S23).
+    ThetaWFixedR1,
+    /// Fill height r2 - r1 (S24-S27).
+    FillHeight,
+    /// Particle friction mu_p (S10-S17).
+    MuP,
+    /// Normal stiffness k_n (S18, S19).
+    Kn,
+    /// Particle diameter d_p, with k_n following it (S28-S31).
+    Dp,
+}
+
+impl Parameter {
+    /// Every parameter, in the paper's order.
+    pub const ALL: [Parameter; 7] = [
+        Parameter::D0,
+        Parameter::ThetaW,
+        Parameter::ThetaWFixedR1,
+        Parameter::FillHeight,
+        Parameter::MuP,
+        Parameter::Kn,
+        Parameter::Dp,
+    ];
+
+    /// The parameter's value in a scene, in the unit of [`Parameter::axis`].
+    pub fn value(self, s: &HopperScene) -> f64 {
+        match self {
+            Parameter::D0 => s.geometry.d0,
+            Parameter::ThetaW | Parameter::ThetaWFixedR1 => s.geometry.theta_w_deg,
+            Parameter::FillHeight => s.geometry.fill_height(),
+            Parameter::MuP => s.contact.mu_p,
+            Parameter::Kn => s.contact.kn,
+            Parameter::Dp => s.particles.d_p,
+        }
+    }
+
+    /// Axis description with units.
+    pub fn axis(self) -> &'static str {
+        match self {
+            Parameter::D0 => "orifice width d0 (cm)",
+            Parameter::ThetaW | Parameter::ThetaWFixedR1 => "wedge angle θ_w (deg)",
+            Parameter::FillHeight => "fill height r2 - r1 (cm)",
+            Parameter::MuP => "particle friction μ_p (-)",
+            Parameter::Kn => "stiffness k_n (dyn/cm)",
+            Parameter::Dp => "particle diameter d_p (cm)",
+        }
+    }
+
+    /// Caption of a sweep column.
+    pub fn caption(self) -> &'static str {
+        match self {
+            Parameter::D0 => "orifice width d0",
+            Parameter::ThetaW => "wedge angle θ_w",
+            Parameter::ThetaWFixedR1 => "θ_w at fixed r1",
+            Parameter::FillHeight => "fill height r2",
+            Parameter::MuP => "friction μ_p",
+            Parameter::Kn => "stiffness k_n",
+            Parameter::Dp => "diameter d_p",
+        }
+    }
+
+    /// Legend text of one system in a sweep of this parameter.
+    pub fn legend(self, s: &HopperScene) -> String {
+        let v = self.value(s);
+        match self {
+            Parameter::D0 => format!("{}: d0 = {v} cm", s.name),
+            Parameter::ThetaW => format!("{}: θ_w = {v}°", s.name),
+            Parameter::ThetaWFixedR1 => format!("{}: θ_w = {v}°, d0 = {}", s.name, s.geometry.d0),
+            Parameter::FillHeight => format!("{}: r2 - r1 = {v:.1} cm", s.name),
+            Parameter::MuP => format!("{}: μ_p = {v}", s.name),
+            Parameter::Kn => format!("{}: k_n = {v:.3e}", s.name),
+            Parameter::Dp => format!("{}: d_p = {v} cm", s.name),
+        }
+    }
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1e-12)
+}
+
+/// The base case's values: S2's, and the fill height most of the systems share (scaled
+/// scenes shrink it).
+fn base_values(systems: &[SystemData]) -> [f64; 6] {
+    let mut heights: Vec<f64> = systems
+        .iter()
+        .map(|s| s.scene.geometry.fill_height())
+        .collect();
+    heights.sort_by(f64::total_cmp);
+    let mode = heights
+        .iter()
+        .copied()
+        .max_by_key(|h| heights.iter().filter(|x| (*x - h).abs() < 0.05).count())
+        .unwrap_or(10.0);
+    [0.8, 30.0, mode, 0.5, 2.568e6, 0.1]
+}
+
+/// What a system varies from the base case: `Some(None)` for the base case itself,
+/// `Some(Some(p))` for a one-parameter sweep member, `None` when it varies several (it
+/// appears only in Figs. 15 and 16).
+pub fn varied(scene: &HopperScene, systems: &[SystemData]) -> Option<Option<Parameter>> {
+    let base = base_values(systems);
+    let v = [
+        scene.geometry.d0,
+        scene.geometry.theta_w_deg,
+        scene.geometry.fill_height(),
+        scene.contact.mu_p,
+        scene.contact.kn,
+        scene.particles.d_p,
+    ];
+    let differs: Vec<usize> = (0..6)
+        .filter(|&i| {
+            if i == 2 {
+                (v[i] - base[i]).abs() > 0.05
+            } else {
+                !close(v[i], base[i])
+            }
+        })
+        .collect();
+    match differs.as_slice() {
+        [] => Some(None),
+        [0] => Some(Some(Parameter::D0)),
+        [1] => Some(Some(Parameter::ThetaW)),
+        [0, 1] => Some(Some(Parameter::ThetaWFixedR1)),
+        [2] => Some(Some(Parameter::FillHeight)),
+        [3] => Some(Some(Parameter::MuP)),
+        [4] => Some(Some(Parameter::Kn)),
+        [4, 5] | [5] => Some(Some(Parameter::Dp)),
+        _ => None,
+    }
+}
+
+/// A sweep: the base case (if present) and the systems varying one parameter, ordered by it,
+/// with legend labels.
+pub struct Sweep {
+    /// The parameter.
+    pub parameter: Parameter,
+    /// Indices into the systems, ordered by the parameter's value.
+    pub members: Vec<usize>,
+    /// Legend labels, one per member.
+    pub labels: Vec<String>,
+}
+
+/// The sweeps with two or more systems.
+pub fn sweeps(systems: &[SystemData]) -> Vec<Sweep> {
+    let kinds: Vec<Option<Option<Parameter>>> =
+        systems.iter().map(|s| varied(s.scene, systems)).collect();
+    Parameter::ALL
+        .iter()
+        .filter_map(|&p| {
+            let mut members: Vec<usize> = (0..systems.len())
+                .filter(|&i| kinds[i] == Some(None) || kinds[i] == Some(Some(p)))
+                .collect();
+            if members.len() < 2 || !members.iter().any(|&i| kinds[i] == Some(Some(p))) {
+                return None;
+            }
+            members.sort_by(|&a, &b| {
+                p.value(systems[a].scene)
+                    .total_cmp(&p.value(systems[b].scene))
+            });
+            let labels = members
+                .iter()
+                .map(|&i| p.legend(systems[i].scene))
+                .collect();
+            Some(Sweep {
+                parameter: p,
+                members,
+                labels,
+            })
+        })
+        .collect()
+}
+
+fn members<'a>(sw: &'a Sweep, systems: &[SystemData<'a>]) -> Vec<SystemData<'a>> {
+    sw.members
+        .iter()
+        .zip(&sw.labels)
+        .map(|(&i, l)| SystemData {
+            label: l.as_str(),
+            ..systems[i]
+        })
+        .collect()
+}
+
+fn pick<'a>(all: &'a [Sweep], which: &[Parameter]) -> Vec<&'a Sweep> {
+    all.iter()
+        .filter(|s| which.contains(&s.parameter))
+        .collect()
+}
+
+fn names(which: &[Parameter]) -> String {
+    which
+        .iter()
+        .map(|p| p.caption())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Every figure across systems that the systems support, in the paper's order (Figs. 3, 5,
+/// 6, 7, 8, 9, 10, 11, 14); the others come back as [`super::Skipped`] naming the sweep they
+/// need. Figs. 15 and 16 are in [`super::correlation`].
+pub fn sweep_figures(systems: &[SystemData]) -> Vec<Made> {
+    let all = sweeps(systems);
+    let mut out = Vec::new();
+    let need = |name: &str, which: &[Parameter]| {
+        skip(
+            name,
+            format!(
+                "needs the base case and systems varying {} (runs found: {})",
+                names(which),
+                systems.len()
+            ),
+        )
+    };
+    let profile_fig = |name: &str, title: &str, which: &[Parameter]| -> Made {
+        let chosen = pick(&all, which);
+        if chosen.is_empty() {
+            return Err(need(name, which));
+        }
+        let cols: Vec<(String, Vec<SystemData>)> = chosen
+            .iter()
+            .map(|s| (s.parameter.caption().to_string(), members(s, systems)))
+            .collect();
+        profile_sweeps(name, title, &cols)
+    };
+    // Fig. 3: dN/dt for the d0 and fill-height sweeps.
+    let geo = [Parameter::D0, Parameter::FillHeight];
+    let panels: Vec<Panel> = pick(&all, &geo)
+        .iter()
+        .enumerate()
+        .filter_map(|(i, s)| {
+            dndt_panel(
+                &members(s, systems),
+                &format!("({}) {}", (b'a' + i as u8) as char, s.parameter.caption()),
+            )
+        })
+        .map(Panel::Xy)
+        .collect();
+    out.push(if panels.is_empty() {
+        Err(need("fig03_dndt_sweeps", &geo))
+    } else {
+        let n = panels.len();
+        Ok(Figure::new(
+            "fig03_dndt_sweeps",
+            "Fig. 3 analogue: dN/dt against time since the orifice opened",
+            n,
+            panels,
+        ))
+    });
+    out.push(profile_fig(
+        "fig05_geometry_sweeps",
+        "Fig. 5 analogue: v_r, φ, σ_rr and k against r for hopper parameters",
+        &[
+            Parameter::D0,
+            Parameter::ThetaWFixedR1,
+            Parameter::ThetaW,
+            Parameter::FillHeight,
+        ],
+    ));
+    out.push(profile_fig(
+        "fig06_particle_sweeps",
+        "Fig. 6 analogue: v_r, φ, σ_rr and k against r for particle parameters",
+        &[Parameter::MuP, Parameter::Kn, Parameter::Dp],
+    ));
+    out.push(fig07_exit_stress_sweeps(&all, systems));
+    out.push(static_sweeps(&all, systems));
+    // Figs. 9 and 10: rheology of the geometry (and stiffness) sweeps, then mu_p and d_p.
+    for (name, which) in [
+        (
+            "fig09_mu_phi_of_i_hopper",
+            &[
+                Parameter::D0,
+                Parameter::ThetaW,
+                Parameter::FillHeight,
+                Parameter::Kn,
+            ][..],
+        ),
+        (
+            "fig10_mu_phi_of_i_particles",
+            &[Parameter::MuP, Parameter::Dp][..],
+        ),
+    ] {
+        let chosen = pick(&all, which);
+        let mut seen = Vec::new();
+        let mut data = Vec::new();
+        for s in &chosen {
+            for (i, m) in members(s, systems).into_iter().enumerate() {
+                if !seen.contains(&s.members[i]) {
+                    seen.push(s.members[i]);
+                    data.push(m);
+                }
+            }
+        }
+        out.push(if chosen.is_empty() {
+            Err(need(name, which))
+        } else {
+            fig09_rheology(&data, name, &[])
+        });
+    }
+    let mu_p = pick(&all, &[Parameter::MuP]);
+    match mu_p.first() {
+        Some(s) => {
+            let m = members(s, systems);
+            out.push(fig11_rheology_vs_mu_p(&m));
+            out.push(fig14_mu_i_vs_data(&m).map(|mut f| {
+                f.name = "fig14_mu_i_vs_data_mu_p".into();
+                f
+            }));
+        }
+        None => {
+            out.push(Err(need("fig11_rheology_vs_mu_p", &[Parameter::MuP])));
+            out.push(Err(need("fig14_mu_i_vs_data_mu_p", &[Parameter::MuP])));
+        }
+    }
+    out
+}
+
+/// Fig. 7: sigma_rr at the exit against d0 and theta_w (a) and against mu_p (b), and the
+/// fraction of the maximum it is (c), with +- one standard error.
+fn fig07_exit_stress_sweeps(all: &[Sweep], systems: &[SystemData]) -> Made {
+    const NAME: &str = "fig07_exit_stress_sweeps";
+    let mut panels = Vec::new();
+    for (caption, which) in [
+        (
+            "(a) exit stress against hopper parameters",
+            &[Parameter::D0, Parameter::ThetaW][..],
+        ),
+        ("(b) exit stress against μ_p", &[Parameter::MuP][..]),
+    ] {
+        for s in pick(all, which) {
+            let mut x = Vec::new();
+            let mut y = Vec::new();
+            let mut e = Vec::new();
+            let mut f = Vec::new();
+            for &i in &s.members {
+                let sys = &systems[i];
+                let Some(avg) = &sys.analysis.profile else {
+                    continue;
+                };
+                let m = &avg.mean;
+                if let Ok(ex) = exit_stress_fraction(
+                    &m.r,
+                    &m.sigma_rr,
+                    Some(&avg.se.sigma_rr),
+                    sys.scene.geometry.r1(),
+                ) {
+                    x.push(s.parameter.value(sys.scene));
+                    y.push(ex.sigma_exit);
+                    e.push(
+                        m.r.iter()
+                            .position(|&r| r == ex.r_exit)
+                            .map_or(f64::NAN, |b| avg.se.sigma_rr[b]),
+                    );
+                    f.push(ex.fraction);
+                }
+            }
+            if x.len() < 2 {
+                continue;
+            }
+            panels.push(Panel::Xy(
+                XyPanel::new(
+                    &format!("{caption}: {}", s.parameter.caption()),
+                    Axis::linear(s.parameter.axis()),
+                    Axis::linear("σ_rr(r1) (dyn/cm²)"),
+                )
+                .with(Series::new("exit stress", &x, &y, Mark::LineCircle, 0).with_y_err(&e)),
+            ));
+            panels.push(Panel::Xy(
+                XyPanel::new(
+                    &format!("exit / max σ_rr: {}", s.parameter.caption()),
+                    Axis::linear(s.parameter.axis()),
+                    Axis::linear("σ_rr(r1) / σ_rr,max (-)"),
+                )
+                .with(Series::new("fraction", &x, &f, Mark::LineCircle, 1)),
+            ));
+        }
+    }
+    if panels.is_empty() {
+        return Err(skip(
+            NAME,
+            format!(
+                "needs the base case and systems varying d0, θ_w or μ_p with flow profiles (runs found: {})",
+                systems.len()
+            ),
+        ));
+    }
+    Ok(Figure::new(
+        NAME,
+        "Fig. 7 analogue: stress at the exit against system parameters",
+        2,
+        panels,
+    ))
+}
+
+/// (caption, axis, column) of a static-bed panel.
+type StaticQuantity = (
+    &'static str,
+    &'static str,
+    fn(&crate::cg::CgFields) -> &Vec<f64>,
+);
+
+/// Fig. 8: the static bed's phi, sigma_rr and k for the mu_p and d_p sweeps.
+fn static_sweeps(all: &[Sweep], systems: &[SystemData]) -> Made {
+    const NAME: &str = "fig08_static_sweeps";
+    let chosen = pick(all, &[Parameter::MuP, Parameter::Dp]);
+    let cols = chosen.len();
+    if cols == 0 {
+        return Err(skip(
+            NAME,
+            format!(
+                "needs the base case and systems varying μ_p or d_p (runs found: {})",
+                systems.len()
+            ),
+        ));
+    }
+    let q: [StaticQuantity; 3] = [
+        ("φ", label::PHI, |m| &m.phi),
+        ("σ_rr", label::SIGMA_RR, |m| &m.sigma_rr),
+        ("k", label::K, |m| &m.stress_ratio),
+    ];
+    let mut panels = vec![None; 3 * cols];
+    for (c, s) in chosen.iter().enumerate() {
+        for (row, (what, axis, col)) in q.iter().enumerate() {
+            let mut p = XyPanel::new(
+                &format!(
+                    "({}) static {what}: {}",
+                    (b'a' + (3 * c + row) as u8) as char,
+                    s.parameter.caption()
+                ),
+                Axis::linear(label::R),
+                Axis::linear(axis),
+            );
+            if row == 0 {
+                p = p.legend_at(LegendAt::LowerRight);
+            }
+            for (i, m) in members(s, systems).iter().enumerate() {
+                if let Some(avg) = &m.analysis.static_profile {
+                    p = p.with(profile_series(m.label, avg, *col, Mark::nth_marker(i), i));
+                }
+            }
+            panels[row * cols + c] = Some(Panel::Xy(p));
+        }
+    }
+    Ok(Figure::new(
+        NAME,
+        "Fig. 8 analogue: static bed after the orifice closed",
+        cols,
+        panels.into_iter().flatten().collect(),
+    ))
+}

@@ -1,0 +1,202 @@
+//! Work-precision figures: error against cost, for the theory solvers (the rows `hopper-fit
+//! bench theory` measures) and for the native DEM's model settings (the `settings.csv` of
+//! `hopper-fit bench settings`).
+
+use std::path::Path;
+
+use polars::prelude::{CsvReadOptions, DataFrame, DataType, SerReader};
+
+use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, XyPanel};
+use super::{Made, skip};
+
+/// One measured case of a solver: which curve it belongs to, its cost and its error.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorkPoint {
+    /// Curve name (e.g. `linear, dopri5`); points of one curve are joined in cost order.
+    pub curve: String,
+    /// Cost (e.g. microseconds per solve).
+    pub cost: f64,
+    /// Error (e.g. max relative error against the reference).
+    pub error: f64,
+}
+
+/// Fig. "work precision" of the theory solvers: error against time per solve, log-log, one
+/// curve per law and method (the Eq. 19 approximation is one point per law).
+pub fn theory_solvers(points: &[WorkPoint], caption: &str) -> Made {
+    const NAME: &str = "work_precision_theory";
+    let usable: Vec<&WorkPoint> = points
+        .iter()
+        .filter(|p| p.cost > 0.0 && p.error > 0.0)
+        .collect();
+    if usable.is_empty() {
+        return Err(skip(NAME, "no solver timings with a positive error"));
+    }
+    let mut curves: Vec<&str> = Vec::new();
+    for p in &usable {
+        if !curves.contains(&p.curve.as_str()) {
+            curves.push(&p.curve);
+        }
+    }
+    let mut panel = XyPanel::new(
+        caption,
+        Axis::log("time per solve (µs)"),
+        Axis::log("max |σ_rr - σ_ref| / max σ_ref (-)"),
+    )
+    .legend_at(LegendAt::UpperRight);
+    for (i, c) in curves.iter().enumerate() {
+        let mut pts: Vec<&&WorkPoint> = usable.iter().filter(|p| p.curve == *c).collect();
+        pts.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+        let x: Vec<f64> = pts.iter().map(|p| p.cost).collect();
+        let y: Vec<f64> = pts.iter().map(|p| p.error).collect();
+        let mark = if pts.len() == 1 {
+            Mark::Square
+        } else {
+            Mark::LineCircle
+        };
+        panel = panel.with(Series::new(c, &x, &y, mark, i));
+    }
+    Ok(Figure::new(
+        NAME,
+        "Work precision: mu-I solvers (Eq. 18 ODE, Eq. 19 approximation)",
+        1,
+        vec![Panel::Xy(panel)],
+    ))
+}
+
+/// One row of `settings.csv` (`hopper-fit bench settings`): a DEM setting's cost and its
+/// results with standard errors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SettingPoint {
+    /// Setting name (`base`, `dt25`, `kn0.1`, ...).
+    pub setting: String,
+    /// Mean wall time per run (s).
+    pub wall_s: f64,
+    /// mdot (g/s) and its se.
+    pub mdot: (f64, f64),
+    /// A (cm^2/s) and its se.
+    pub a: (f64, f64),
+    /// k and its se.
+    pub k: (f64, f64),
+    /// Row status (`ok` or the error).
+    pub status: String,
+}
+
+/// Reads `settings.csv`; errors name the file and the missing column.
+pub fn read_settings_csv(path: &Path) -> Result<Vec<SettingPoint>, String> {
+    let df: DataFrame = CsvReadOptions::default()
+        .with_has_header(true)
+        .try_into_reader_with_file_path(Some(path.to_path_buf()))
+        .and_then(|r| r.finish())
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let num = |name: &str| -> Result<Vec<f64>, String> {
+        let c = df.column(name).map_err(|_| {
+            format!(
+                "{}: no column `{name}` (expected the settings.csv of `hopper-fit bench settings`)",
+                path.display()
+            )
+        })?;
+        let c = c
+            .cast(&DataType::Float64)
+            .map_err(|e| format!("{}: column `{name}`: {e}", path.display()))?;
+        let ca = c
+            .f64()
+            .map_err(|e| format!("{}: column `{name}`: {e}", path.display()))?;
+        Ok((0..ca.len())
+            .map(|i| ca.get(i).unwrap_or(f64::NAN))
+            .collect())
+    };
+    let text = |name: &str| -> Result<Vec<String>, String> {
+        let c = df
+            .column(name)
+            .map_err(|_| format!("{}: no column `{name}`", path.display()))?;
+        let c = c
+            .cast(&DataType::String)
+            .map_err(|e| format!("{}: column `{name}`: {e}", path.display()))?;
+        let ca = c
+            .str()
+            .map_err(|e| format!("{}: column `{name}`: {e}", path.display()))?;
+        Ok((0..ca.len())
+            .map(|i| ca.get(i).unwrap_or("").to_string())
+            .collect())
+    };
+    let (setting, status) = (text("setting")?, text("status")?);
+    let (wall, mdot, mdot_se) = (num("wall_s")?, num("mdot_g_per_s")?, num("mdot_se")?);
+    let (a, a_se, k, k_se) = (num("A")?, num("A_se")?, num("k")?, num("k_se")?);
+    Ok((0..df.height())
+        .map(|i| SettingPoint {
+            setting: setting[i].clone(),
+            wall_s: wall[i],
+            mdot: (mdot[i], mdot_se[i]),
+            a: (a[i], a_se[i]),
+            k: (k[i], k_se[i]),
+            status: status[i].clone(),
+        })
+        .collect())
+}
+
+/// A value and its se of a setting.
+type Getter = fn(&SettingPoint) -> (f64, f64);
+
+/// Fig. "work precision" of the DEM settings: each setting's relative difference from the
+/// base setting in mdot, A and k (+- the combined standard error) against its wall time per
+/// run.
+pub fn dem_settings(rows: &[SettingPoint], source: &str) -> Made {
+    const NAME: &str = "work_precision_dem";
+    let ok: Vec<&SettingPoint> = rows
+        .iter()
+        .filter(|r| r.status == "ok" && r.wall_s > 0.0)
+        .collect();
+    let Some(base) = ok.iter().find(|r| r.setting == "base") else {
+        return Err(skip(
+            NAME,
+            format!("{source}: no `base` setting with status ok"),
+        ));
+    };
+    if ok.len() < 2 {
+        return Err(skip(
+            NAME,
+            format!("{source}: fewer than 2 settings with status ok"),
+        ));
+    }
+    let mut panels = Vec::new();
+    let parts: [(&str, Getter); 3] = [("mdot", |r| r.mdot), ("A", |r| r.a), ("k", |r| r.k)];
+    for (j, (what, get)) in parts.into_iter().enumerate() {
+        let (b, b_se) = get(base);
+        let mut p = XyPanel::new(
+            &format!("({}) {what}", (b'a' + j as u8) as char),
+            Axis::log("wall time per run (s)"),
+            Axis::linear(&format!("({what} - {what}_base) / {what}_base (-)")),
+        )
+        .legend_at(LegendAt::UpperRight);
+        for (i, r) in ok.iter().enumerate() {
+            let (v, se) = get(r);
+            let d = (v - b) / b;
+            let e = if r.setting == "base" {
+                se / b
+            } else {
+                (se * se + b_se * b_se).sqrt() / b.abs()
+            };
+            p = p.with(
+                Series::new(&r.setting, &[r.wall_s], &[d], Mark::nth_marker(i + 1), i)
+                    .with_y_err(&[e]),
+            );
+        }
+        p = p.with(Series::new(
+            "",
+            &[
+                ok.iter().map(|r| r.wall_s).fold(f64::INFINITY, f64::min),
+                ok.iter().map(|r| r.wall_s).fold(0.0, f64::max),
+            ],
+            &[0.0, 0.0],
+            Mark::Dashed,
+            8,
+        ));
+        panels.push(Panel::Xy(p));
+    }
+    Ok(Figure::new(
+        NAME,
+        &format!("Work precision: native DEM settings against the base setting ({source})"),
+        3,
+        panels,
+    ))
+}
