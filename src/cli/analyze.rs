@@ -40,6 +40,10 @@ pub struct AnalyzeArgs {
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
+    /// Figures written to <out>/figures/: formats, comma-separated (png, svg); empty or
+    /// `none` for no figures.
+    #[arg(long, default_value = "png,svg")]
+    pub figures: String,
 }
 
 fn pm(v: Option<f64>, se: Option<f64>) -> String {
@@ -92,6 +96,17 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     }
     let analysis = analyse(results, &scene)?;
     output::write(&analysis, &a.out)?;
+    let figures = if a.figures.trim().is_empty() || a.figures.trim() == "none" {
+        None
+    } else {
+        let formats = crate::plot::Format::parse_list(&a.figures)?;
+        Some(super::plot::write_system_figures(
+            &analysis,
+            &scene,
+            &a.out.join("figures"),
+            &formats,
+        )?)
+    };
     let s = &analysis.summary;
     if a.json {
         println!("{}", serde_json::to_string_pretty(s)?);
@@ -161,6 +176,16 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         }
         println!();
         println!("Tables and fits.json written to {}", a.out.display());
+        if let Some((files, skipped)) = &figures {
+            println!(
+                "Figures ({} files) written to {}",
+                files.len(),
+                a.out.join("figures").display()
+            );
+            for s in skipped {
+                println!("  {s}");
+            }
+        }
     }
     for e in &s.errors {
         eprintln!("note: {e}");

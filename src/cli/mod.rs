@@ -13,6 +13,7 @@ mod bench_reader;
 mod bench_theory;
 mod deck;
 mod inspect;
+mod plot;
 mod predict;
 mod scene_args;
 mod simulate;
@@ -70,6 +71,8 @@ pub enum Command {
     /// Speed-against-error benchmarks.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// The paper's figures from a folder of runs (PNG and SVG).
+    Plot(plot::PlotArgs),
     /// Render runnable LAMMPS deck folders: one scene, the whole study (--all), or the chute.
     #[command(after_help = CONVENTIONS)]
     Deck(Box<deck::DeckArgs>),
@@ -88,6 +91,7 @@ pub fn main() -> ExitCode {
         Some(Command::Predict(a)) => predict::run(*a),
         Some(Command::Deck(a)) => deck::run(*a),
         Some(Command::Simulate(a)) => simulate::run(*a),
+        Some(Command::Plot(a)) => plot::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -56,9 +56,16 @@ pub fn fig03_count(analysis: &Analysis) -> Made {
     rate.spans = windows(first);
     for (i, r) in runs.iter().enumerate() {
         let name = run_label(r, runs.len());
-        n = n.with(Series::new(&name, &r.count.t, &r.count.n, Mark::Line, i));
+        let (n_name, rate_name) = match &name {
+            Some(run) => (run.clone(), run.clone()),
+            None => (
+                "N(t)".to_string(),
+                format!("dN/dt (±{RATE_HALF_SPAN_S} s slope)"),
+            ),
+        };
+        n = n.with(Series::new(&n_name, &r.count.t, &r.count.n, Mark::Line, i));
         let dndt = count_rate(&r.count, RATE_HALF_SPAN_S);
-        rate = rate.with(Series::new(&name, &r.count.t, &dndt, Mark::Line, i));
+        rate = rate.with(Series::new(&rate_name, &r.count.t, &dndt, Mark::Line, i));
     }
     Ok(Figure::new(
         NAME,
@@ -72,15 +79,14 @@ pub fn fig03_count(analysis: &Analysis) -> Made {
     ))
 }
 
-fn run_label(r: &RunResult, runs: usize) -> String {
-    if runs == 1 {
-        "N(t)".to_string()
-    } else {
+/// The legend name of a run among several (its folder), `None` for a single run.
+fn run_label(r: &RunResult, runs: usize) -> Option<String> {
+    (runs > 1).then(|| {
         r.dir
             .file_name()
             .map(|f| format!("run {}", f.to_string_lossy()))
             .unwrap_or_else(|| r.dir.display().to_string())
-    }
+    })
 }
 
 fn source_name(r: &RunResult) -> String {

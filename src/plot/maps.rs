@@ -10,19 +10,54 @@ use crate::scene::HopperScene;
 
 const NAME: &str = "fig04_maps";
 
-/// The nine fields of the paper's Fig. 4, in its order (a)-(i): (caption, colour-bar label,
-/// column, signed).
-fn fields(m: &CgFields) -> [(&'static str, &'static str, &Vec<f64>, bool); 9] {
+/// One field of Fig. 4.
+struct MapField<'a> {
+    /// Panel letter, e.g. `(a)`.
+    letter: &'static str,
+    /// Colour-bar description with units.
+    label: &'static str,
+    column: &'a [f64],
+    /// Diverging colours about zero.
+    signed: bool,
+    /// Coloured by log10 of the value.
+    log: bool,
+}
+
+/// The nine fields of the paper's Fig. 4, in its order (a)-(i).
+fn fields(m: &CgFields) -> [MapField<'_>; 9] {
+    fn f<'a>(
+        letter: &'static str,
+        label: &'static str,
+        column: &'a [f64],
+        signed: bool,
+    ) -> MapField<'a> {
+        MapField {
+            letter,
+            label,
+            column,
+            signed,
+            log: false,
+        }
+    }
     [
-        ("(a) v_r", label::V_R, &m.v_r, false),
-        ("(b) σ_rr", label::SIGMA_RR, &m.sigma_rr, false),
-        ("(c) v_θ", label::V_THETA, &m.v_theta, true),
-        ("(d) φ", label::PHI, &m.phi, false),
-        ("(e) σ_θθ", label::SIGMA_TT, &m.sigma_tt, false),
-        ("(f) σ_rθ", label::SIGMA_RT, &m.sigma_rt, true),
-        ("(g) shear rate", label::SHEAR_RATE, &m.shear_rate, false),
-        ("(h) P", label::P, &m.pressure, false),
-        ("(i) I", label::I, &m.inertial_number, false),
+        f("(a)", label::V_R, &m.v_r, false),
+        f("(b)", label::SIGMA_RR, &m.sigma_rr, false),
+        f("(c)", label::V_THETA, &m.v_theta, true),
+        f("(d)", label::PHI, &m.phi, false),
+        f("(e)", label::SIGMA_TT, &m.sigma_tt, false),
+        f("(f)", label::SIGMA_RT, &m.sigma_rt, true),
+        f("(g)", label::SHEAR_RATE, &m.shear_rate, false),
+        f("(h)", label::P, &m.pressure, false),
+        // I spans decades between the bulk and the free surface: a log scale shows both.
+        MapField {
+            log: true,
+            ..f(
+                "(i)",
+                "log10 of inertial number I (-)",
+                &m.inertial_number,
+                false,
+            )
+        },
     ]
 }
 
@@ -69,16 +104,23 @@ pub fn fig04_maps(analysis: &Analysis, scene: &HopperScene) -> Made {
     let r_top = occupied.iter().map(|&b| m.r[b]).fold(r2, f64::max) + scene.particles.d_p;
     let panels = fields(m)
         .into_iter()
-        .map(|(caption, colour_label, col, signed)| {
+        .map(|f| {
+            let value = |b: usize| {
+                if f.log {
+                    f.column[b].log10()
+                } else {
+                    f.column[b]
+                }
+            };
             Panel::Map(MapPanel {
-                caption: format!("{caption}: {colour_label}"),
-                colour_label: colour_label.to_string(),
+                caption: format!("{} {}", f.letter, f.label),
+                colour_label: f.label.to_string(),
                 cells: occupied
                     .iter()
-                    .map(|&b| [m.centre_a[b], m.centre_b[b], col[b]])
+                    .map(|&b| [m.centre_a[b], m.centre_b[b], value(b)])
                     .collect(),
                 cell_size: scene.particles.d_p,
-                signed,
+                signed: f.signed,
                 outline: wedge_outline(theta_w, r1, r_top),
                 guides: vec![arc(theta_w, r2)],
             })

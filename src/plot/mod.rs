@@ -105,6 +105,15 @@ pub fn system_figures(analysis: &Analysis, scene: &HopperScene) -> Vec<Made> {
     ]
 }
 
+/// The figures across systems (Figs. 3, 5-11, 14 from the sweeps among them; Figs. 15 and 16
+/// with the paper's Table II beside them), in order.
+pub fn study_figures(systems: &[SystemData]) -> Vec<Made> {
+    let mut out = sweep::sweep_figures(systems);
+    out.push(correlation::fig15_velocity_constant(systems));
+    out.push(correlation::fig16_mass_flow_rate(systems));
+    out
+}
+
 /// Draws every figure that was made into `dir`; returns the files written and the one-line
 /// messages of the figures skipped.
 pub fn write_all(

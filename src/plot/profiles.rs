@@ -60,9 +60,11 @@ pub fn profile_sweeps(name: &str, title: &str, sweeps: &[(String, Vec<SystemData
                 Axis::linear(label::R),
                 Axis::linear(axis),
             );
-            if q == 0 {
-                p = p.legend_at(LegendAt::LowerRight);
-            }
+            p = p.legend_at(match q {
+                0 => LegendAt::LowerRight,
+                1 => LegendAt::LowerLeft,
+                _ => LegendAt::UpperRight,
+            });
             for (i, s) in systems.iter().enumerate() {
                 if let Some(avg) = &s.analysis.profile {
                     p = p.with(profile_series(s.label, avg, *col, Mark::nth_marker(i), i));
@@ -138,7 +140,7 @@ pub fn fig07_exit_stress(analysis: &Analysis, scene: &HopperScene) -> Made {
         Mark::Triangle,
         2,
     ))
-    .legend_at(LegendAt::LowerRight);
+    .legend_at(LegendAt::LowerLeft);
     Ok(Figure::new(
         NAME,
         &format!(

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::PlotError;
 use super::spec::{Figure, LegendAt, MapPanel, Mark, Panel, Series, XyPanel};
@@ -525,21 +526,14 @@ where
             ))
             .map_err(err)?;
     }
-    // Colour bar: the scale's range in 120 steps, with tick labels on its left.
+    // Colour bar: the scale's range in 120 steps. Its tick labels are drawn left-aligned to
+    // the right of the bar, so a label never runs into the bar whatever its width.
     let mut bar = ChartBuilder::on(&bar_area)
         .margin_top(caption as u32 + margin as u32)
         .margin_bottom(bottom as u32 + margin as u32)
-        .margin_right(14)
-        .y_label_area_size(58)
+        .margin_left(4)
+        .margin_right(BAR_STRIP - 26)
         .build_cartesian_2d(0.0..1.0, lo..hi)
-        .map_err(err)?;
-    bar.configure_mesh()
-        .disable_mesh()
-        .disable_x_axis()
-        .label_style((FONT, TICK_SIZE))
-        .y_labels(6)
-        .y_label_formatter(&tf)
-        .draw()
         .map_err(err)?;
     let steps = 120;
     bar.draw_series((0..steps).map(|i| {
@@ -548,7 +542,37 @@ where
         Rectangle::new([(0.0, a), (1.0, b)], paint(0.5 * (a + b)).filled())
     }))
     .map_err(err)?;
+    bar.draw_series(std::iter::once(Rectangle::new(
+        [(0.0, lo), (1.0, hi)],
+        BLACK.stroke_width(1),
+    )))
+    .map_err(err)?;
+    let text =
+        TextStyle::from((FONT, TICK_SIZE).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
+    bar.draw_series(nice_ticks(lo, hi, 6).into_iter().map(|v| {
+        EmptyElement::at((1.0, v))
+            + PathElement::new(vec![(0, 0), (4, 0)], BLACK.stroke_width(1))
+            + Text::new(style::tick(v), (7, 0), text.clone())
+    }))
+    .map_err(err)?;
     Ok(())
+}
+
+/// Round tick values inside [lo, hi], about `n` of them (steps of 1, 2 or 5 x 10^k).
+fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    let raw = (hi - lo) / n.max(1) as f64;
+    if !(raw.is_finite() && raw > 0.0) {
+        return vec![lo];
+    }
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| *s >= raw)
+        .unwrap_or(10.0 * mag);
+    let first = (lo / step).ceil() as i64;
+    let last = (hi / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
 }
 
 #[cfg(test)]
@@ -576,5 +600,13 @@ mod tests {
         let (lo, hi) = bar_ends(true, 1.0, 2.0);
         assert!(lo.is_finite() && hi > 0.0);
         assert!(padded(1.0, 1.0, false).0 < 1.0);
+        assert_eq!(
+            nice_ticks(0.0, 1.0, 5),
+            vec![0.0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0]
+        );
+        assert_eq!(
+            nice_ticks(-43.0, -11.0, 6),
+            vec![-40.0, -35.0, -30.0, -25.0, -20.0, -15.0]
+        );
     }
 }
