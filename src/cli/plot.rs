@@ -84,7 +84,12 @@ pub(super) fn theory_work_precision() -> Made {
         .rows
         .iter()
         .map(|r| WorkPoint {
-            curve: format!("{}, {}", r.law, r.method),
+            // bench theory's law names carry their constants; the caption gives them.
+            curve: format!(
+                "{}, {}",
+                r.law.split_whitespace().next().unwrap_or(&r.law),
+                r.method.replace("approx (Eq. 19)", "Eq. 19")
+            ),
             cost: r.time_per_solve_us,
             error: r.max_rel_error,
         })
@@ -92,7 +97,7 @@ pub(super) fn theory_work_precision() -> Made {
     theory_solvers(
         &points,
         &format!(
-            "S2, A = Table II; {} radii per solve; reference Dop853 rtol {:e}",
+            "S2, A = Table II, linear μ = 0.36 + 0.7 I or Jop; {} radii; ref. Dop853 rtol {:e}",
             report.points, report.reference_rtol
         ),
     )

@@ -175,6 +175,7 @@ pub fn fig15_velocity_constant(systems: &[SystemData]) -> Made {
             .ok()
         })
         .flatten();
+    let scenes: Vec<&HopperScene> = systems.iter().map(|s| s.scene).collect();
     let mut panels = Vec::new();
     for p in &PANELS {
         let idx = paper_members(p.params, &rows);
@@ -186,6 +187,8 @@ pub fn fig15_velocity_constant(systems: &[SystemData]) -> Made {
                 (a.min(v), b.max(v))
             });
         let pad = 0.1 * (hi - lo).max(1e-3);
+        // The parameters are non-negative (mu_p starts at 0).
+        let lo = (lo - pad).max(0.0) + pad;
         let mut panel = XyPanel::new(p.caption, Axis::linear(p.axis), Axis::linear(label::A))
             .with(Series::new("paper, Table II", &x, &y, Mark::Square, 6))
             .with(Series::curve(
@@ -210,7 +213,7 @@ pub fn fig15_velocity_constant(systems: &[SystemData]) -> Made {
         }
         let mine: Vec<&(&SystemData, f64, f64)> = ours
             .iter()
-            .filter(|(s, _, _)| match varied(s.scene, systems) {
+            .filter(|(s, _, _)| match varied(s.scene, &scenes) {
                 Some(None) => true,
                 Some(Some(k)) => p.params.contains(&k),
                 None => false,

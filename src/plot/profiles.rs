@@ -427,3 +427,22 @@ pub fn fig14_mu_i_vs_data(systems: &[SystemData]) -> Made {
         panels,
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn profile_series_keeps_occupied_bins_and_their_errors() {
+        let mut mean = CgFields::with_len(3);
+        let mut se = CgFields::with_len(3);
+        mean.r = vec![1.0, 2.0, 3.0];
+        mean.phi = vec![0.5, 0.0, 0.6];
+        mean.v_r = vec![-10.0, -5.0, -3.0];
+        se.v_r = vec![0.5, 0.5, 0.25];
+        let avg = RunAverage { mean, se, runs: 2 };
+        let s = profile_series("x", &avg, |m| &m.v_r, Mark::Circle, 0);
+        assert_eq!(s.points, vec![[1.0, -10.0], [3.0, -3.0]]);
+        assert_eq!(s.y_err, Some(vec![0.5, 0.25]));
+    }
+}

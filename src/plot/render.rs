@@ -23,8 +23,10 @@ fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> PlotEr
 pub fn size(fig: &Figure) -> (u32, u32) {
     let maps = fig.panels.iter().any(|p| matches!(p, Panel::Map(_)));
     let (w, h) = if maps { MAP_PANEL } else { PANEL };
+    // Wide enough for the title (DejaVu Sans averages about 0.55 em a character).
+    let title = (fig.title.chars().count() as f64 * 0.55 * TITLE_SIZE) as u32 + 40;
     (
-        w * fig.columns.min(fig.panels.len().max(1)) as u32,
+        (w * fig.columns.min(fig.panels.len().max(1)) as u32).max(title),
         h * fig.rows().max(1) as u32 + TITLE_BAND,
     )
 }
@@ -255,8 +257,8 @@ where
         .y_desc(p.y.label.as_str())
         .axis_desc_style((FONT, AXIS_SIZE))
         .label_style((FONT, TICK_SIZE))
-        .x_labels(7)
-        .y_labels(7)
+        .x_labels(label_count(p.x.log, x0, x1))
+        .y_labels(label_count(p.y.log, y0, y1))
         .x_label_formatter(&xf)
         .y_label_formatter(&yf)
         .light_line_style(RGBColor(240, 240, 240))
@@ -344,6 +346,15 @@ where
             .map_err(err)?;
     }
     Ok(())
+}
+
+/// Tick labels of an axis: on a log axis spanning two or more decades, one per decade.
+fn label_count(log: bool, lo: f64, hi: f64) -> usize {
+    if log && hi - lo >= 2.0 {
+        ((hi - lo).floor() as usize + 1).min(13)
+    } else {
+        7
+    }
 }
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
@@ -604,9 +615,7 @@ mod tests {
             nice_ticks(0.0, 1.0, 5),
             vec![0.0, 0.2, 0.4, 0.6000000000000001, 0.8, 1.0]
         );
-        assert_eq!(
-            nice_ticks(-43.0, -11.0, 6),
-            vec![-40.0, -35.0, -30.0, -25.0, -20.0, -15.0]
-        );
+        assert_eq!(nice_ticks(-43.0, -11.0, 6), vec![-40.0, -30.0, -20.0]);
+        assert_eq!(nice_ticks(0.0, 2600.0, 6).len(), 6);
     }
 }

@@ -195,7 +195,12 @@ pub fn tick(v: f64) -> String {
 /// Tick label of a log10 axis: the value 10^v.
 pub fn log_tick(v: f64) -> String {
     if (v - v.round()).abs() < 1e-9 {
-        format!("1e{}", v.round() as i64)
+        let k = v.round() as i64;
+        if (-3..=4).contains(&k) {
+            tick(10f64.powi(k as i32))
+        } else {
+            format!("1e{k}")
+        }
     } else {
         tick(10f64.powf(v))
     }
@@ -212,6 +217,8 @@ mod tests {
         assert_eq!(tick(1.5e-5), "1.5e-5");
         assert_eq!(tick(-12.25), "-12.25");
         assert_eq!(log_tick(-6.0), "1e-6");
+        assert_eq!(log_tick(2.0), "100");
+        assert_eq!(log_tick(-2.0), "0.01");
     }
 
     #[test]

@@ -100,11 +100,8 @@ fn close(a: f64, b: f64) -> bool {
 
 /// The base case's values: S2's, and the fill height most of the systems share (scaled
 /// scenes shrink it).
-fn base_values(systems: &[SystemData]) -> [f64; 6] {
-    let mut heights: Vec<f64> = systems
-        .iter()
-        .map(|s| s.scene.geometry.fill_height())
-        .collect();
+fn base_values(scenes: &[&HopperScene]) -> [f64; 6] {
+    let mut heights: Vec<f64> = scenes.iter().map(|s| s.geometry.fill_height()).collect();
     heights.sort_by(f64::total_cmp);
     let mode = heights
         .iter()
@@ -117,8 +114,8 @@ fn base_values(systems: &[SystemData]) -> [f64; 6] {
 /// What a system varies from the base case: `Some(None)` for the base case itself,
 /// `Some(Some(p))` for a one-parameter sweep member, `None` when it varies several (it
 /// appears only in Figs. 15 and 16).
-pub fn varied(scene: &HopperScene, systems: &[SystemData]) -> Option<Option<Parameter>> {
-    let base = base_values(systems);
+pub fn varied(scene: &HopperScene, scenes: &[&HopperScene]) -> Option<Option<Parameter>> {
+    let base = base_values(scenes);
     let v = [
         scene.geometry.d0,
         scene.geometry.theta_w_deg,
@@ -162,8 +159,8 @@ pub struct Sweep {
 
 /// The sweeps with two or more systems.
 pub fn sweeps(systems: &[SystemData]) -> Vec<Sweep> {
-    let kinds: Vec<Option<Option<Parameter>>> =
-        systems.iter().map(|s| varied(s.scene, systems)).collect();
+    let scenes: Vec<&HopperScene> = systems.iter().map(|s| s.scene).collect();
+    let kinds: Vec<Option<Option<Parameter>>> = scenes.iter().map(|s| varied(s, &scenes)).collect();
     Parameter::ALL
         .iter()
         .filter_map(|&p| {
@@ -466,4 +463,36 @@ fn static_sweeps(all: &[Sweep], systems: &[SystemData]) -> Made {
         cols,
         panels.into_iter().flatten().collect(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::system;
+
+    #[test]
+    fn table_one_systems_fall_into_the_paper_sweeps() {
+        let names = ["S1", "S2", "S6", "S12", "S18", "S20", "S24", "S28"];
+        let scenes: Vec<HopperScene> = names.iter().map(|n| system(n).unwrap()).collect();
+        let refs: Vec<&HopperScene> = scenes.iter().collect();
+        let kinds: Vec<Option<Option<Parameter>>> = refs.iter().map(|s| varied(s, &refs)).collect();
+        use Parameter::*;
+        assert_eq!(
+            kinds,
+            vec![
+                Some(Some(D0)),
+                Some(None),
+                Some(Some(ThetaW)),
+                Some(Some(MuP)),
+                Some(Some(Kn)),
+                Some(Some(ThetaWFixedR1)),
+                Some(Some(FillHeight)),
+                Some(Some(Dp)),
+            ]
+        );
+        let mut odd = system("S2").unwrap();
+        odd.geometry.d0 = 1.0;
+        odd.contact.mu_p = 0.2;
+        assert_eq!(varied(&odd, &refs), None);
+    }
 }

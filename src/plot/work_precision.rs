@@ -57,7 +57,7 @@ pub fn theory_solvers(points: &[WorkPoint], caption: &str) -> Made {
     }
     Ok(Figure::new(
         NAME,
-        "Work precision: mu-I solvers (Eq. 18 ODE, Eq. 19 approximation)",
+        "Work precision: μ-I solvers (Eq. 18 ODE, Eq. 19 approximation)",
         1,
         vec![Panel::Xy(panel)],
     ))

@@ -1,0 +1,194 @@
+//! The figures from the committed LAMMPS reference run: `hopper-fit plot` and
+//! `hopper-fit --dumps` write every figure the run supports, each a valid PNG and SVG with
+//! real content (not blank: pixel spread and many colours; text in the SVG), and name the
+//! figures they skip with what is missing. Cost: two analyses of the reference run (~1 s
+//! each) and the theory-solver timings (~1 s).
+
+use std::collections::HashSet;
+use std::path::Path;
+use std::process::Command;
+
+const BIN: &str = env!("CARGO_BIN_EXE_hopper-fit");
+const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reference_data/lammps");
+
+/// The figures of one system, as `plot::system_figures` makes them from the reference run.
+const SYSTEM_FIGURES: [&str; 9] = [
+    "fig03_dndt",
+    "fig04_maps",
+    "fig05_profiles",
+    "fig07_exit_stress",
+    "fig08_static_bed",
+    "fig09_mu_phi_of_i",
+    "fig12_savage_mu_i",
+    "fig13_mu_i_variants",
+    "fig14_mu_i_vs_data",
+];
+
+/// Checks a PNG: it decodes, has the expected size range, and is not blank: the grey-level
+/// standard deviation is above 20 (of 255) and it has more than 40 distinct colours (a blank
+/// or single-colour image has one or two).
+fn check_png(path: &Path) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(file)
+        .read_info()
+        .unwrap_or_else(|e| panic!("{}: not a PNG: {e}", path.display()));
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert!(
+        info.width >= 400 && info.height >= 300,
+        "{}: {}x{}",
+        path.display(),
+        info.width,
+        info.height
+    );
+    assert_eq!(info.bit_depth, png::BitDepth::Eight, "{}", path.display());
+    let channels = match info.color_type {
+        png::ColorType::Rgb => 3,
+        png::ColorType::Rgba => 4,
+        other => panic!("{}: colour type {other:?}", path.display()),
+    };
+    let px = &buf[..info.buffer_size()];
+    let mut colours = HashSet::new();
+    let (mut sum, mut sum2, mut n) = (0.0, 0.0, 0.0);
+    for p in px.chunks_exact(channels) {
+        colours.insert((p[0], p[1], p[2]));
+        let g = (p[0] as f64 + p[1] as f64 + p[2] as f64) / 3.0;
+        sum += g;
+        sum2 += g * g;
+        n += 1.0;
+    }
+    let sd = (sum2 / n - (sum / n).powi(2)).max(0.0).sqrt();
+    assert!(
+        sd > 20.0,
+        "{}: grey-level sd {sd:.1}: blank?",
+        path.display()
+    );
+    assert!(
+        colours.len() > 40,
+        "{}: only {} colours",
+        path.display(),
+        colours.len()
+    );
+}
+
+/// Checks an SVG: well-formed XML with an `svg` root, at least 10 `text` elements (axis
+/// labels, ticks, legend) and drawn shapes.
+fn check_svg(path: &Path) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = quick_xml::Reader::from_str(&text);
+    let (mut root, mut texts, mut shapes) = (None, 0, 0);
+    loop {
+        match reader.read_event() {
+            Ok(quick_xml::events::Event::Start(e)) | Ok(quick_xml::events::Event::Empty(e)) => {
+                let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+                if root.is_none() {
+                    root = Some(name.clone());
+                }
+                match name.as_str() {
+                    "text" => texts += 1,
+                    "rect" | "polyline" | "circle" | "line" | "path" | "polygon" => shapes += 1,
+                    _ => {}
+                }
+            }
+            Ok(quick_xml::events::Event::Eof) => break,
+            Ok(_) => {}
+            Err(e) => panic!(
+                "{}: not well-formed XML at {}: {e}",
+                path.display(),
+                reader.buffer_position()
+            ),
+        }
+    }
+    assert_eq!(root.as_deref(), Some("svg"), "{}", path.display());
+    assert!(texts >= 10, "{}: {texts} text elements", path.display());
+    assert!(shapes >= 20, "{}: {shapes} shapes", path.display());
+}
+
+fn check_figure(dir: &Path, stem: &str) {
+    check_png(&dir.join(format!("{stem}.png")));
+    check_svg(&dir.join(format!("{stem}.svg")));
+}
+
+#[test]
+fn plot_writes_every_supported_figure_of_the_reference_run() {
+    let out = tempfile::tempdir().unwrap();
+    let o = Command::new(BIN)
+        .args(["plot", "--runs", REFERENCE, "--out"])
+        .arg(out.path())
+        .args(["--format", "png,svg", "--quiet"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let system = out.path().join("S2-ci");
+    for stem in SYSTEM_FIGURES {
+        check_figure(&system, stem);
+    }
+    for stem in [
+        "fig15_velocity_constant",
+        "fig16_mass_flow_rate",
+        "work_precision_theory",
+    ] {
+        check_figure(out.path(), stem);
+    }
+    // A single system supports no sweep: those figures are named with what they need, and no
+    // file is written for them.
+    for stem in [
+        "fig05_geometry_sweeps",
+        "fig11_rheology_vs_mu_p",
+        "work_precision_dem",
+    ] {
+        assert!(
+            stdout
+                .lines()
+                .any(|l| l.contains(&format!("{stem} skipped: "))),
+            "{stem} not reported as skipped:\n{stdout}"
+        );
+        assert!(!out.path().join(format!("{stem}.png")).exists());
+    }
+    let files = std::fs::read_dir(&system).unwrap().count()
+        + std::fs::read_dir(out.path()).unwrap().count()
+        - 1;
+    assert_eq!(files, 2 * (SYSTEM_FIGURES.len() + 3), "{stdout}");
+}
+
+#[test]
+fn analyze_writes_its_figures() {
+    let out = tempfile::tempdir().unwrap();
+    let dumps: Vec<String> = std::fs::read_dir(Path::new(REFERENCE).join("S2-ci/dumps"))
+        .unwrap()
+        .map(|e| e.unwrap().path().display().to_string())
+        .collect();
+    let o = Command::new(BIN)
+        .arg("--dumps")
+        .args(&dumps)
+        .arg("--out")
+        .arg(out.path())
+        .args(["--quiet", "--figures", "png"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for stem in SYSTEM_FIGURES {
+        check_png(&out.path().join("figures").join(format!("{stem}.png")));
+        assert!(
+            !out.path()
+                .join("figures")
+                .join(format!("{stem}.svg"))
+                .exists()
+        );
+    }
+    let bad = Command::new(BIN)
+        .arg("--dumps")
+        .args(&dumps)
+        .arg("--out")
+        .arg(out.path())
+        .args(["--quiet", "--force", "--figures", "png,jpeg"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown figure format `jpeg`"));
+}
