@@ -21,7 +21,7 @@ fn windows(run: &RunResult) -> Vec<Span> {
             alternate: false,
         });
     }
-    if let Some((w, _)) = &run.static_bed {
+    if let Some((w, ..)) = &run.static_bed {
         spans.push(Span {
             label: "static-bed window".into(),
             x0: w.t_start,

@@ -27,6 +27,13 @@ pub fn profile_series(
     Series::new(name, &pick(&m.r), &pick(col(m)), mark, colour).with_y_err(&pick(col(&avg.se)))
 }
 
+/// What the error bars of the systems' profiles are, for a figure title.
+pub fn error_note(systems: &[&RunAverage]) -> String {
+    let mut notes: Vec<String> = systems.iter().map(|a| a.se_source.to_string()).collect();
+    notes.dedup();
+    format!("error bars ± 1 se: {}", notes.join("; "))
+}
+
 /// The four quantities of Figs. 5, 6, 12 and 14: (caption, axis, column).
 type Quantity = (&'static str, &'static str, fn(&CgFields) -> &Vec<f64>);
 
@@ -84,11 +91,16 @@ pub fn profile_sweeps(name: &str, title: &str, sweeps: &[(String, Vec<SystemData
 /// The profiles of the given systems in one column (the single-run analogue of Figs. 5/6).
 pub fn profiles(systems: &[SystemData]) -> Made {
     let names: Vec<&str> = systems.iter().map(|s| s.label).collect();
+    let avgs: Vec<&RunAverage> = systems
+        .iter()
+        .filter_map(|s| s.analysis.profile.as_ref())
+        .collect();
     profile_sweeps(
         "fig05_profiles",
         &format!(
-            "Figs. 5/6 analogue: radial profiles during flow, {}",
-            names.join(", ")
+            "Figs. 5/6 analogue: radial profiles during flow, {} ({})",
+            names.join(", "),
+            error_note(&avgs)
         ),
         &[("flow".to_string(), systems.to_vec())],
     )
@@ -227,8 +239,10 @@ pub fn fig08_static_bed(analysis: &Analysis, scene: &HopperScene) -> Made {
     Ok(Figure::new(
         NAME,
         &format!(
-            "Fig. 8 analogue: static bed of {} ({} frames)",
-            analysis.summary.system, analysis.summary.static_frames_used
+            "Fig. 8 analogue: static bed of {} ({} frames; {})",
+            analysis.summary.system,
+            analysis.summary.static_frames_used,
+            error_note(&[avg])
         ),
         3,
         vec![Panel::Xy(phi), Panel::Xy(sigma), Panel::Xy(k)],
@@ -357,8 +371,9 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
     Ok(Figure::new(
         NAME,
         &format!(
-            "Fig. 12 analogue: Savage and μ-I models against the data, {}",
-            s.system
+            "Fig. 12 analogue: Savage and μ-I models against the data, {} ({})",
+            s.system,
+            error_note(&[avg])
         ),
         2,
         panels,
@@ -440,7 +455,12 @@ mod tests {
         mean.phi = vec![0.5, 0.0, 0.6];
         mean.v_r = vec![-10.0, -5.0, -3.0];
         se.v_r = vec![0.5, 0.5, 0.25];
-        let avg = RunAverage { mean, se, runs: 2 };
+        let avg = RunAverage {
+            mean,
+            se,
+            runs: 2,
+            se_source: crate::cg::ErrorSource::Seeds { n: 2 },
+        };
         let s = profile_series("x", &avg, |m| &m.v_r, Mark::Circle, 0);
         assert_eq!(s.points, vec![[1.0, -10.0], [3.0, -3.0]]);
         assert_eq!(s.y_err, Some(vec![0.5, 0.25]));
