@@ -25,6 +25,9 @@ pub const WEDGE_IN: &str = include_str!("../../lammps_inputs/wedge.in");
 pub const CHUTE_IN: &str = include_str!("../../lammps_inputs/chute.in");
 /// Contact physics shared by both decks and the checks (`lammps_inputs/contact.in`).
 pub const CONTACT_IN: &str = include_str!("../../lammps_inputs/contact.in");
+/// Walls, orifice plate, radial gravity and integrator of the wedge, shared by `wedge.in`
+/// and the LAMMPS-vs-native checks (`lammps_inputs/wedge_physics.in`).
+pub const WEDGE_PHYSICS_IN: &str = include_str!("../../lammps_inputs/wedge_physics.in");
 
 /// A deck that cannot be rendered or written.
 #[derive(Debug, Error)]
@@ -71,8 +74,8 @@ fn write(dir: &Path, name: &str, text: &str) -> Result<(), DeckError> {
     fs::write(&path, text).map_err(|source| DeckError::Io { path, source })
 }
 
-/// Writes a runnable wedge deck folder for `scene`: `wedge.in`, `contact.in`, `params.in`
-/// and `scene.toml`. Returns the derived parameters.
+/// Writes a runnable wedge deck folder for `scene`: `wedge.in`, `contact.in`,
+/// `wedge_physics.in`, `params.in` and `scene.toml`. Returns the derived parameters.
 pub fn write_wedge_deck(
     scene: &HopperScene,
     dir: &Path,
@@ -82,6 +85,7 @@ pub fn write_wedge_deck(
     prepare_dir(dir, force)?;
     write(dir, "wedge.in", WEDGE_IN)?;
     write(dir, "contact.in", CONTACT_IN)?;
+    write(dir, "wedge_physics.in", WEDGE_PHYSICS_IN)?;
     write(dir, "params.in", &params.render(&scene.name))?;
     write(dir, "scene.toml", &toml::to_string(scene)?)?;
     Ok(params)
@@ -128,14 +132,19 @@ mod tests {
         let c = ChuteScene::paper(22.0, 0.1);
         let chute = ChuteParams::from_scene(&c).unwrap().render(&c.name);
         for (params, deck) in [(wedge, WEDGE_IN), (chute, CHUTE_IN)] {
-            let files = [params.as_str(), deck, CONTACT_IN];
+            let files = [params.as_str(), deck, CONTACT_IN, WEDGE_PHYSICS_IN];
             let defined: Vec<&str> = files
                 .iter()
                 .flat_map(|f| f.lines())
                 .filter(|l| l.trim_start().starts_with("variable"))
                 .filter_map(|l| l.split_whitespace().nth(1))
                 .collect();
-            for file in [deck, CONTACT_IN] {
+            let shared = if deck == WEDGE_IN {
+                vec![deck, CONTACT_IN, WEDGE_PHYSICS_IN]
+            } else {
+                vec![deck, CONTACT_IN]
+            };
+            for file in shared {
                 for name in used_variables(file) {
                     assert!(
                         defined.contains(&name.as_str()),
@@ -146,6 +155,7 @@ mod tests {
         }
     }
 
+    /// Names used as `${name}` and as `v_name` inside immediate `$(...)` expressions.
     fn used_variables(deck: &str) -> Vec<String> {
         let mut out = Vec::new();
         let mut rest = deck;
@@ -153,6 +163,24 @@ mod tests {
             let tail = &rest[i + 2..];
             let j = tail.find('}').expect("closed ${");
             out.push(tail[..j].to_string());
+            rest = &tail[j..];
+        }
+        let mut rest = deck;
+        while let Some(i) = rest.find("$(") {
+            let tail = &rest[i + 2..];
+            let j = tail.find(')').expect("closed $(");
+            let expr = &tail[..j];
+            for (k, _) in expr.match_indices("v_") {
+                let before = expr[..k].chars().last();
+                if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+                    continue;
+                }
+                let name: String = expr[k + 2..]
+                    .chars()
+                    .take_while(|c| c.is_alphanumeric() || *c == '_')
+                    .collect();
+                out.push(name);
+            }
             rest = &tail[j..];
         }
         out

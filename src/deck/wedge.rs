@@ -259,10 +259,14 @@ impl WedgeParams {
             "# params.in for wedge.in: scene {scene_name}, rendered by hopper-fit deck from scene.toml.\n\
              # CGS units (cm, g, s, dyn). Regenerate rather than edit."
         );
+        // String variables: `${name}` is then the exact text, where an equal-style variable
+        // would go through LAMMPS's formula parser, which is off by a few ulp.
         let mut var = |name: &str, value: String, what: &str| {
-            let _ = writeln!(s, "variable        {name:<16} equal {value:<24} # {what}");
+            let _ = writeln!(s, "variable        {name:<16} string {value:<24} # {what}");
         };
-        let f = |x: f64| format!("{x:.10e}");
+        // 17 significant digits: the deck gets the scene's numbers exactly, so that both
+        // engines run the same contact law (tests/consistency_forces.rs).
+        let f = |x: f64| format!("{x:.16e}");
         let i = |n: u64| n.to_string();
         var("seed", i(self.seed), "random seed");
         var("dp", f(self.d_p), "mean diameter d_p (cm)");
@@ -420,7 +424,7 @@ mod tests {
         );
         assert_eq!(p.n_sample * p.n_collect_chunks, 200_000);
         let text = p.render(&s.name);
-        assert!(text.contains("variable        kn               equal 2.5680000000e6"));
+        assert!(text.contains("variable        kn               string 2.5680000000000000e6"));
         assert_eq!(
             text.lines().filter(|l| l.starts_with("variable")).count(),
             47

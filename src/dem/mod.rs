@@ -4,7 +4,8 @@
 //!
 //! One file per stage: [`state`] (particle arrays), [`neighbor`] (cell lists + Verlet skin),
 //! [`contact`] (the pair law), [`walls`] (frictionless plane walls), [`body_force`] (gravity),
-//! [`integrator`] (velocity Verlet for spheres), [`engine`] (one time step, threads),
+//! [`integrator`] (velocity Verlet for spheres), [`data_file`] (configurations shared with
+//! LAMMPS `read_data`), [`engine`] (one time step, threads),
 //! [`wedge`] (the Sec. III protocol driver), [`output`] (frames, dumps, N(t)).
 //!
 //! Threads: each pair is evaluated once, by the particle of lower index, into a per-pair force
@@ -16,6 +17,7 @@
 
 pub mod body_force;
 pub mod contact;
+pub mod data_file;
 pub mod engine;
 pub mod error;
 pub mod integrator;
@@ -27,6 +29,7 @@ pub mod wedge;
 
 pub use body_force::BodyForce;
 pub use contact::{ContactRecord, PairLaw};
+pub use data_file::{DataFile, read_data_file, write_data_file};
 pub use engine::{Engine, EngineConfig, MAX_OVERLAP_FRACTION, MIN_STEPS_PER_COLLISION};
 pub use error::DemError;
 pub use neighbor::Domain;
