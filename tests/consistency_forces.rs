@@ -25,12 +25,12 @@
 mod lammps_support;
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::OnceLock;
 
 use hopper_fit::deck::{WedgeParams, write_wedge_deck};
 use hopper_fit::dem::wedge::{WedgeLayout, engine_for};
-use hopper_fit::dem::{Engine, read_data_file, write_data_file};
+use hopper_fit::dem::{DataFile, Engine, read_data_file, write_data_file};
 use hopper_fit::frame::ParticleFrame;
 use hopper_fit::io::{DumpCustomReader, DumpLocalReader, LocalFrame};
 use hopper_fit::scene::HopperScene;
@@ -106,10 +106,10 @@ fn write_configuration(scene: &HopperScene, path: &Path) {
     .unwrap();
 }
 
-/// One LAMMPS run shared by the tests of this file.
+/// One LAMMPS run shared by the tests of this file (kept in memory: a static is never
+/// dropped, so its folder is removed as soon as it has been read).
 struct LammpsRun {
-    dir: PathBuf,
-    _tmp: tempfile::TempDir,
+    config: DataFile,
     frames: Vec<ParticleFrame>,
     contacts: Vec<LocalFrame>,
     seconds: f64,
@@ -149,9 +149,10 @@ fn lammps_run() -> Option<&'static LammpsRun> {
             .unwrap()
             .map(Result::unwrap)
             .collect();
+        let config = read_data_file(&dir.join("config.data")).unwrap();
+        drop(tmp);
         Some(LammpsRun {
-            dir,
-            _tmp: tmp,
+            config,
             frames,
             contacts,
             seconds,
@@ -162,7 +163,7 @@ fn lammps_run() -> Option<&'static LammpsRun> {
 
 /// The native engine on the configuration LAMMPS read, with the scene's contact law.
 fn native_engine(scene: &HopperScene, run: &LammpsRun) -> Engine {
-    let data = read_data_file(&run.dir.join("config.data")).unwrap();
+    let data = run.config.clone();
     let layout = WedgeLayout::from_scene(scene).unwrap();
     assert_eq!(
         [data.lo, data.hi],

@@ -8,7 +8,6 @@
 //! `--from-dump FILE` starts both engines from a dumped state instead (e.g. the settled bed of
 //! a `simulate` run): the dense, contact-bound regime, where the ratio is smallest.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
@@ -204,7 +203,13 @@ fn lammps_rate(
             lmp.display()
         );
     }
-    std::fs::write(dir.join("bench.data"), data_file(layout, p))?;
+    crate::dem::write_data_file(
+        &dir.join("bench.data"),
+        "hopper-fit bench: native lattice fill",
+        layout.domain.lo,
+        layout.domain.hi,
+        p,
+    )?;
     std::fs::write(dir.join("bench.in"), deck(scene, layout, steps))?;
     let lib = venv.join("lib");
     let ld = match std::env::var("LD_LIBRARY_PATH") {
@@ -254,46 +259,6 @@ fn parse_loop_rate(log: &str) -> Option<f64> {
     let steps: f64 = w.get(8)?.parse().ok()?;
     let atoms: f64 = w.get(11)?.parse().ok()?;
     Some(steps * atoms / t)
-}
-
-/// The particles as a LAMMPS `atom_style sphere` data file (id type diameter density x y z).
-fn data_file(layout: &WedgeLayout, p: &Particles) -> String {
-    let d = &layout.domain;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        "hopper-fit bench: native lattice fill\n\n{} atoms\n1 atom types\n",
-        p.len()
-    );
-    for (k, ax) in ["x", "y", "z"].iter().enumerate() {
-        let _ = writeln!(s, "{} {} {ax}lo {ax}hi", d.lo[k], d.hi[k]);
-    }
-    let _ = writeln!(s, "\nAtoms # sphere\n");
-    for i in 0..p.len() {
-        let r = p.radius[i];
-        let rho = p.mass[i] / (4.0 / 3.0 * std::f64::consts::PI * r * r * r);
-        let x = p.pos[i];
-        let _ = writeln!(
-            s,
-            "{} 1 {} {} {} {} {}",
-            p.id[i],
-            2.0 * r,
-            rho,
-            x[0],
-            x[1],
-            x[2]
-        );
-    }
-    let _ = writeln!(s, "\nVelocities\n");
-    for i in 0..p.len() {
-        let (v, w) = (p.vel[i], p.omega[i]);
-        let _ = writeln!(
-            s,
-            "{} {} {} {} {} {} {}",
-            p.id[i], v[0], v[1], v[2], w[0], w[1], w[2]
-        );
-    }
-    s
 }
 
 /// The physics of `lammps_inputs/wedge.in` (phase 0), reading the bench data file.
