@@ -8,6 +8,7 @@ use clap::Args;
 
 use super::SceneArgs;
 use crate::deck::{write_chute_deck, write_study, write_wedge_deck};
+use crate::dem::data_file::write_wedge_fill;
 use crate::scene::{ChuteScene, Scale};
 
 /// Arguments of `deck`.
@@ -32,6 +33,10 @@ pub struct DeckArgs {
     /// Inclination nu of the chute in degrees (paper: 19.5 to 24).
     #[arg(long, requires = "chute")]
     pub angle: Option<f64>,
+    /// Also write `fill.data`, the native engine's lattice fill of the scene, so that LAMMPS
+    /// starts from the same bed as `hopper-fit simulate` (run with `-var fill_from data`).
+    #[arg(long, conflicts_with_all = ["all", "chute"])]
+    pub native_fill: bool,
     /// Output folder.
     #[arg(long)]
     pub out: PathBuf,
@@ -86,6 +91,16 @@ pub fn run(a: DeckArgs) -> Result<()> {
     }
     let scene = a.scene.resolve(None)?;
     let p = write_wedge_deck(&scene, &a.out, a.force)?;
+    if a.native_fill {
+        let path = a.out.join("fill.data");
+        let n = write_wedge_fill(&scene, &path)
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!(
+            "{}: native lattice fill, {n} grains; run with lammps_inputs/run_lammps.sh {} -- -var fill_from data",
+            path.display(),
+            a.out.display()
+        );
+    }
     println!(
         "{}: {} (seed {}), about {} grains after the cut, at most {} steps; run with \
          lammps_inputs/run_lammps.sh {}",

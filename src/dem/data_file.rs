@@ -32,6 +32,8 @@ use std::path::Path;
 
 use super::error::DemError;
 use super::state::Particles;
+use super::wedge::WedgeLayout;
+use crate::scene::HopperScene;
 
 /// A configuration: box bounds (cm) and grains.
 #[derive(Debug, Clone, PartialEq)]
@@ -102,6 +104,20 @@ pub fn write_data_file(
             source,
         }
     })
+}
+
+/// Writes the native lattice fill of `scene` ([`WedgeLayout::fill`], from the scene's seed)
+/// in the deck's box, as `wedge.in -var fill_from data` reads it (`fill.data` in a deck
+/// folder): both engines then start from the same bed. Returns the number of grains.
+pub fn write_wedge_fill(scene: &HopperScene, path: &Path) -> Result<usize, DemError> {
+    let layout = WedgeLayout::from_scene(scene)?;
+    let p = layout.fill(scene);
+    let title = format!(
+        "hopper-fit native lattice fill of {} seed {}",
+        scene.name, scene.seed
+    );
+    write_data_file(path, &title, layout.domain.lo, layout.domain.hi, &p)?;
+    Ok(p.len())
 }
 
 /// Reads a data file written by [`write_data_file`] or by LAMMPS `write_data` (atom style
@@ -324,6 +340,22 @@ mod tests {
         for (a, b) in q.mass.iter().zip(&p.mass) {
             assert!((a / b - 1.0).abs() < 1e-15, "{a} vs {b}");
         }
+    }
+
+    #[test]
+    fn the_wedge_fill_reads_back_as_the_native_fill() {
+        let scene = crate::scene::system("S2")
+            .unwrap()
+            .at_scale(crate::scene::Scale::Tiny);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("fill.data");
+        let n = write_wedge_fill(&scene, &path).unwrap();
+        let back = read_data_file(&path).unwrap();
+        let fill = WedgeLayout::from_scene(&scene).unwrap().fill(&scene);
+        assert_eq!(n, fill.len());
+        assert_eq!(back.particles.pos, fill.pos);
+        assert_eq!(back.particles.vel, fill.vel);
+        assert_eq!(back.particles.radius, fill.radius);
     }
 
     #[test]
