@@ -1,6 +1,6 @@
 //! The native DEM gives bitwise the same trajectory for any thread count (pair forces are
-//! summed per particle over its own neighbour list, in a fixed order), and the same seed gives
-//! the same run.
+//! summed per particle in a fixed order over fixed blocks of particles), and the same seed
+//! gives the same run.
 
 use hopper_fit::dem::Engine;
 use hopper_fit::dem::wedge::{WedgeLayout, engine_for};
@@ -34,6 +34,11 @@ fn trajectory_is_bitwise_independent_of_the_thread_count() {
     let a = run(1, 3, steps);
     let b = run(2, 3, steps);
     assert!(a.rebuilds > 1);
+    assert!(
+        a.len() > 2 * hopper_fit::dem::neighbor::BLOCK,
+        "several force blocks, so that pairs across blocks are exercised: {} grains",
+        a.len()
+    );
     assert!(
         a.contacts().len() > 20,
         "the bed should be in contact: {} contacts",

@@ -15,6 +15,10 @@
 
 use crate::scene::ContactParams;
 
+/// Below `SLIDE_GUARD * fn_cap^2`, `|F_t|^2` is certainly below the Coulomb cap even after
+/// rounding of the squares, so the square root of the sliding test can be skipped.
+const SLIDE_GUARD: f64 = 1.0 - 1e-12;
+
 /// Parameters of the pair law in the form the force loop uses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PairLaw {
@@ -133,9 +137,10 @@ impl PairLaw {
             s[1] += vtr[1] * self.dt;
             s[2] += vtr[2] * self.dt;
         }
-        let shrmag = (s[0] * s[0] + s[1] * s[1] + s[2] * s[2]).sqrt();
         // Keep the shear displacement in the tangent plane as the contact rotates.
         let rsht = (s[0] * del[0] + s[1] * del[1] + s[2] * del[2]) * rsqinv;
+        // |s| before the projection, needed only when sliding (LAMMPS `shrmag`).
+        let s_before = s;
         if update {
             s[0] -= rsht * del[0];
             s[1] -= rsht * del[1];
@@ -147,20 +152,29 @@ impl PairLaw {
             -(self.kt * s[1] + mgt * vtr[1]),
             -(self.kt * s[2] + mgt * vtr[2]),
         ];
-        let fs_mag = (fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2]).sqrt();
+        let fs_sq = fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2];
         let fn_cap = self.mu_p * (ccel * r).abs();
-        if fs_mag > fn_cap {
-            if shrmag != 0.0 {
-                let ratio = fn_cap / fs_mag;
-                if update {
-                    for k in 0..3 {
-                        let visc = mgt * vtr[k] / self.kt;
-                        s[k] = ratio * (s[k] + visc) - visc;
+        // `sqrt(fs_sq) > fn_cap` decides sliding, as in LAMMPS; the square root is taken only
+        // when the squares are within rounding of each other, so the decision is the same.
+        if fs_sq > fn_cap * fn_cap * SLIDE_GUARD {
+            let fs_mag = fs_sq.sqrt();
+            if fs_mag > fn_cap {
+                let shrmag = (s_before[0] * s_before[0]
+                    + s_before[1] * s_before[1]
+                    + s_before[2] * s_before[2])
+                    .sqrt();
+                if shrmag != 0.0 {
+                    let ratio = fn_cap / fs_mag;
+                    if update {
+                        for k in 0..3 {
+                            let visc = mgt * vtr[k] / self.kt;
+                            s[k] = ratio * (s[k] + visc) - visc;
+                        }
                     }
+                    fs = [fs[0] * ratio, fs[1] * ratio, fs[2] * ratio];
+                } else {
+                    fs = [0.0; 3];
                 }
-                fs = [fs[0] * ratio, fs[1] * ratio, fs[2] * ratio];
-            } else {
-                fs = [0.0; 3];
             }
         }
         if update {

@@ -9,7 +9,7 @@ use super::body_force::BodyForce;
 use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
 use super::integrator::{final_integrate, initial_integrate};
-use super::neighbor::{Domain, NeighborList};
+use super::neighbor::{BLOCK, Domain, NeighborList};
 use super::state::Particles;
 use super::walls::PlaneWall;
 use crate::frame::{ParticleFrame, SimBox};
@@ -203,23 +203,42 @@ impl Engine {
 
     /// Evaluates all forces and torques; `update` advances the pair history.
     ///
-    /// Two passes, each parallel over blocks of particles: (1) every pair of the half list is
-    /// evaluated once by its owner (the lower index), which keeps its share and stores the pair
-    /// force and torque lever; (2) every particle subtracts the stored forces of the pairs in
-    /// which it is the second partner (transposed list, ascending), then adds walls and
-    /// gravity. Each sum runs in a fixed order, whatever the thread count.
+    /// Two passes, each parallel over fixed blocks of [`BLOCK`] particles: (1) every pair of
+    /// the half list is evaluated once by its owner (the lower index), which keeps its share;
+    /// the partner's share is added at once when the partner is in the same block, and stored
+    /// per entry otherwise; (2) every particle subtracts the stored forces of the pairs in
+    /// which it is the second partner from another block (transposed list, ascending), then
+    /// adds walls and gravity. The blocks do not depend on the thread count and each sum runs
+    /// in a fixed order, so neither does the result.
     fn compute_forces(&mut self, update: bool) -> Result<(), DemError> {
-        const BLOCK: usize = 64;
+        match (self.list.history.is_empty(), update) {
+            (false, true) => self.compute_forces_with::<true, true>(),
+            (false, false) => self.compute_forces_with::<true, false>(),
+            (true, true) => self.compute_forces_with::<false, true>(),
+            (true, false) => self.compute_forces_with::<false, false>(),
+        }
+    }
+
+    /// [`Self::compute_forces`] with the history (`HIST`) and its update (`UPDATE`) decided
+    /// at compile time, so that the pair loop carries no branch on them.
+    fn compute_forces_with<const HIST: bool, const UPDATE: bool>(
+        &mut self,
+    ) -> Result<(), DemError> {
         let n = self.len();
         let p = &mut self.particles;
         let list = &mut self.list;
         let cfg = &self.config;
         let law = cfg.law;
         let period = cfg.domain.periods();
-        let (pos, vel, omega, radius, mass, ids) =
-            (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass, &p.id);
-        let (offsets, neigh) = (&list.offsets, &list.neigh);
-        let with_history = !list.history.is_empty();
+        let (pos, vel, omega, radius, mass, ids) = (
+            &p.pos[..n],
+            &p.vel[..n],
+            &p.omega[..n],
+            &p.radius[..n],
+            &p.mass[..n],
+            &p.id[..n],
+        );
+        let (offsets, neigh) = (&list.offsets[..=n], &list.neigh);
         let entries = neigh.len();
         self.pair_force.resize(entries, [0.0; 3]);
         self.pair_lever.resize(entries, [0.0; 3]);
@@ -234,8 +253,7 @@ impl Engine {
             let mut l_rest: &mut [[f64; 3]] = &mut self.pair_lever;
             for b in 0..nblocks {
                 let len = block_len(b);
-                let (h, r) =
-                    std::mem::take(&mut h_rest).split_at_mut(if with_history { len } else { 0 });
+                let (h, r) = std::mem::take(&mut h_rest).split_at_mut(if HIST { len } else { 0 });
                 hist_blocks.push(h);
                 h_rest = r;
                 let (f, r) = std::mem::take(&mut f_rest).split_at_mut(len);
@@ -256,16 +274,22 @@ impl Engine {
             .map(|(b, (((f_out, t_out), hist), (pf, pl)))| {
                 let mut worst: Worst = (0.0, 0, 0);
                 let base_i = b * BLOCK;
+                let end_i = base_i + f_out.len();
                 let base_k = offsets[base_i];
-                for (local, (f_slot, t_slot)) in f_out.iter_mut().zip(t_out.iter_mut()).enumerate()
-                {
+                f_out.fill([0.0; 3]);
+                t_out.fill([0.0; 3]);
+                for local in 0..f_out.len() {
                     let i = base_i + local;
                     let (xi, vi, wi, ri, mi) = (pos[i], vel[i], omega[i], radius[i], mass[i]);
-                    let mut f = [0.0; 3];
-                    let mut t = [0.0; 3];
-                    let first = offsets[i] - base_k;
-                    for (e, &j) in neigh[offsets[i]..offsets[i + 1]].iter().enumerate() {
-                        let kl = first + e;
+                    // In-block partners of lower index have already added their share.
+                    let mut f = f_out[local];
+                    let mut t = t_out[local];
+                    let (lo, hi) = (offsets[i] - base_k, offsets[i + 1] - base_k);
+                    let nb = &neigh[offsets[i]..offsets[i + 1]];
+                    let pf = &mut pf[lo..hi];
+                    let pl = &mut pl[lo..hi];
+                    let hist = if HIST { &mut hist[lo..hi] } else { &mut [][..] };
+                    for (e, &j) in nb.iter().enumerate() {
                         let j = j as usize;
                         let xj = pos[j];
                         let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
@@ -273,12 +297,15 @@ impl Engine {
                         let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
                         let rj = radius[j];
                         let radsum = ri + rj;
+                        let in_block = j < end_i;
                         if rsq >= radsum * radsum {
-                            if with_history {
-                                hist[kl] = [0.0; 3];
+                            if HIST {
+                                hist[e] = [0.0; 3];
                             }
-                            pf[kl] = [0.0; 3];
-                            pl[kl] = [0.0; 3];
+                            if !in_block {
+                                pf[e] = [0.0; 3];
+                                pl[e] = [0.0; 3];
+                            }
                             continue;
                         }
                         // Only overlaps beyond the limit need their size (a sqrt and a division).
@@ -292,26 +319,31 @@ impl Engine {
                         let meff = mi * mj / (mi + mj);
                         let vj = vel[j];
                         let vr = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
-                        let shear = if with_history {
-                            Some(&mut hist[kl])
-                        } else {
-                            None
-                        };
-                        let c = law.force(del, rsq, ri, rj, vr, wi, omega[j], meff, shear, update);
+                        let shear = if HIST { Some(&mut hist[e]) } else { None };
+                        let c = law.force(del, rsq, ri, rj, vr, wi, omega[j], meff, shear, UPDATE);
                         let fk = [
                             c.normal[0] + c.tangential[0],
                             c.normal[1] + c.tangential[1],
                             c.normal[2] + c.tangential[2],
                         ];
+                        let lk = c.torque_lever;
                         for d in 0..3 {
                             f[d] += fk[d];
-                            t[d] -= ri * c.torque_lever[d];
+                            t[d] -= ri * lk[d];
                         }
-                        pf[kl] = fk;
-                        pl[kl] = c.torque_lever;
+                        if in_block {
+                            let (fj, tj) = (&mut f_out[j - base_i], &mut t_out[j - base_i]);
+                            for d in 0..3 {
+                                fj[d] -= fk[d];
+                                tj[d] -= rj * lk[d];
+                            }
+                        } else {
+                            pf[e] = fk;
+                            pl[e] = lk;
+                        }
                     }
-                    *f_slot = f;
-                    *t_slot = t;
+                    f_out[local] = f;
+                    t_out[local] = t;
                 }
                 worst
             })

@@ -13,6 +13,11 @@ use rayon::prelude::*;
 use super::error::DemError;
 use super::state::Particles;
 
+/// Particles per block of the force pass. Pairs within a block are summed at once, pairs
+/// across blocks through the transposed list; fixed, so results do not depend on the thread
+/// count.
+pub const BLOCK: usize = 256;
+
 /// The simulation box: bounds (cm) and which axes are periodic. A non-periodic axis only sets
 /// the cell grid; particles beyond it are clamped into the edge cells, particles far beyond it
 /// (more than [`Domain::ESCAPE_MARGIN`] box lengths) are reported as escaped.
@@ -70,8 +75,8 @@ pub struct NeighborList {
     pub history: Vec<[f64; 3]>,
     /// Positions at the build, for the skin check.
     pub pos_at_build: Vec<[f64; 3]>,
-    /// Entries in which particle j is the second partner: `rev_entry[rev_offsets[j]..
-    /// rev_offsets[j + 1]]`, ascending.
+    /// Entries in which particle j is the second partner and the owner is in another
+    /// [`BLOCK`]: `rev_entry[rev_offsets[j]..rev_offsets[j + 1]]`, ascending.
     pub rev_offsets: Vec<usize>,
     /// Entry indices of the transpose.
     pub rev_entry: Vec<u32>,
@@ -341,18 +346,27 @@ impl NeighborList {
             neigh.extend_from_slice(&nb);
             history.extend_from_slice(&h);
         }
+        // Only cross-block entries are transposed (see [`BLOCK`]).
+        let mut owners = Vec::with_capacity(neigh.len());
+        for i in 0..n {
+            owners.extend(std::iter::repeat_n(i, offsets[i + 1] - offsets[i]));
+        }
         let mut rev_offsets = vec![0usize; n + 1];
-        for &j in &neigh {
-            rev_offsets[j as usize + 1] += 1;
+        for (k, &j) in neigh.iter().enumerate() {
+            if (j as usize) / BLOCK != owners[k] / BLOCK {
+                rev_offsets[j as usize + 1] += 1;
+            }
         }
         for j in 0..n {
             rev_offsets[j + 1] += rev_offsets[j];
         }
         let mut fill = rev_offsets.clone();
-        let mut rev_entry = vec![0u32; neigh.len()];
+        let mut rev_entry = vec![0u32; rev_offsets[n]];
         for (k, &j) in neigh.iter().enumerate() {
-            rev_entry[fill[j as usize]] = k as u32;
-            fill[j as usize] += 1;
+            if (j as usize) / BLOCK != owners[k] / BLOCK {
+                rev_entry[fill[j as usize]] = k as u32;
+                fill[j as usize] += 1;
+            }
         }
         Ok(Self {
             offsets,
