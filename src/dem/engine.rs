@@ -9,7 +9,7 @@ use super::body_force::BodyForce;
 use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
 use super::integrator::{final_integrate, initial_integrate};
-use super::neighbor::{BLOCK, Domain, NeighborList};
+use super::neighbor::{BLOCK, Domain, NO_SHIFT, NeighborList};
 use super::state::Particles;
 use super::walls::PlaneWall;
 use crate::frame::{ParticleFrame, SimBox};
@@ -20,6 +20,9 @@ pub const MAX_OVERLAP_FRACTION: f64 = 0.1;
 
 /// Fewest time steps per binary collision time the engine accepts (the paper uses 50).
 pub const MIN_STEPS_PER_COLLISION: f64 = 10.0;
+
+/// Most plane walls an engine takes (one bit each in the per-grain wall mask).
+pub const MAX_WALLS: usize = 64;
 
 /// What the engine integrates: contact law (with dt), walls, body force, box, skin.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,6 +69,8 @@ pub struct Engine {
     pair_force: Vec<[f64; 3]>,
     /// Per-entry torque lever (dyn), scratch of the force pass.
     pair_lever: Vec<[f64; 3]>,
+    /// Per particle, bit `w` set when wall `w` may touch it before the next rebuild.
+    near_walls: Vec<u64>,
 }
 
 impl Engine {
@@ -83,6 +88,12 @@ impl Engine {
             return Err(DemError::Invalid(format!(
                 "skin {} cm is not positive",
                 config.skin
+            )));
+        }
+        if config.walls.len() > MAX_WALLS {
+            return Err(DemError::Invalid(format!(
+                "{} walls; the engine handles at most {MAX_WALLS}",
+                config.walls.len()
             )));
         }
         if !particles.is_empty() {
@@ -117,7 +128,9 @@ impl Engine {
             rebuilds: 1,
             pair_force: Vec::new(),
             pair_lever: Vec::new(),
+            near_walls: Vec::new(),
         };
+        e.near_walls = e.wall_candidates();
         e.compute_forces(false)?;
         Ok(e)
     }
@@ -171,7 +184,29 @@ impl Engine {
             self.step,
         )?;
         self.rebuilds += 1;
+        self.near_walls = self.wall_candidates();
         Ok(())
+    }
+
+    /// The walls each particle may touch before the next rebuild: those closer than its
+    /// radius plus the skin at the build (a grain moves less than skin / 2 between builds),
+    /// so that the other grains skip the wall work. A wall behind which a grain sits counts
+    /// too (its distance is negative), though it exerts no force.
+    fn wall_candidates(&self) -> Vec<u64> {
+        let p = &self.particles;
+        let skin = self.config.skin;
+        p.pos
+            .iter()
+            .zip(&p.radius)
+            .map(|(&x, &r)| {
+                self.config
+                    .walls
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, w)| w.distance(x) < r + skin)
+                    .fold(0u64, |m, (k, _)| m | (1 << k))
+            })
+            .collect()
     }
 
     /// Removes the particles for which `remove(index)` is true, keeping the history of the
@@ -238,7 +273,8 @@ impl Engine {
             &p.mass[..n],
             &p.id[..n],
         );
-        let (offsets, neigh) = (&list.offsets[..=n], &list.neigh);
+        let (offsets, neigh, image) = (&list.offsets[..=n], &list.neigh, &list.image);
+        let shifts = Domain::image_shifts(&period);
         let entries = neigh.len();
         self.pair_force.resize(entries, [0.0; 3]);
         self.pair_lever.resize(entries, [0.0; 3]);
@@ -286,14 +322,20 @@ impl Engine {
                     let mut t = t_out[local];
                     let (lo, hi) = (offsets[i] - base_k, offsets[i + 1] - base_k);
                     let nb = &neigh[offsets[i]..offsets[i + 1]];
+                    let im = &image[offsets[i]..offsets[i + 1]];
                     let pf = &mut pf[lo..hi];
                     let pl = &mut pl[lo..hi];
                     let hist = if HIST { &mut hist[lo..hi] } else { &mut [][..] };
-                    for (e, &j) in nb.iter().enumerate() {
+                    for (e, (&j, &code)) in nb.iter().zip(im).enumerate() {
                         let j = j as usize;
                         let xj = pos[j];
                         let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                        Domain::min_image(&period, &mut del);
+                        if code != NO_SHIFT {
+                            let s = shifts[code as usize];
+                            for d in 0..3 {
+                                del[d] += s[d];
+                            }
+                        }
                         let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
                         let rj = radius[j];
                         let radsum = ri + rj;
@@ -350,6 +392,7 @@ impl Engine {
             .reduce(|| (0.0, 0, 0), worse);
         let (rev_offsets, rev_entry) = (&list.rev_offsets, &list.rev_entry);
         let (pair_force, pair_lever) = (&self.pair_force, &self.pair_lever);
+        let near_walls = &self.near_walls[..n];
         let worst_walls = p
             .force
             .par_chunks_mut(BLOCK)
@@ -367,8 +410,11 @@ impl Engine {
                             t[d] -= rj * lk[d];
                         }
                     }
-                    for (w_idx, w) in cfg.walls.iter().enumerate() {
-                        if let Some((fw, overlap)) = w.force(xj, vj, rj, mj) {
+                    let mut mask = near_walls[j];
+                    while mask != 0 {
+                        let w_idx = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if let Some((fw, overlap)) = cfg.walls[w_idx].force(xj, vj, rj, mj) {
                             for d in 0..3 {
                                 f[d] += fw[d];
                             }

@@ -27,7 +27,7 @@ pub mod wedge;
 
 pub use body_force::BodyForce;
 pub use contact::{ContactRecord, PairLaw};
-pub use engine::{Engine, EngineConfig, MAX_OVERLAP_FRACTION, MIN_STEPS_PER_COLLISION};
+pub use engine::{Engine, EngineConfig, MAX_OVERLAP_FRACTION, MAX_WALLS, MIN_STEPS_PER_COLLISION};
 pub use error::DemError;
 pub use neighbor::Domain;
 pub use output::{DumpSink, FrameSink, MemorySink, NullSink};

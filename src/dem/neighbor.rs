@@ -50,18 +50,51 @@ impl Domain {
     /// Applies the minimum-image convention to a separation vector.
     #[inline(always)]
     pub fn min_image(period: &[f64; 3], d: &mut [f64; 3]) {
-        for k in 0..3 {
-            let l = period[k];
-            if l > 0.0 {
-                if d[k] > 0.5 * l {
-                    d[k] -= l;
-                } else if d[k] < -0.5 * l {
-                    d[k] += l;
-                }
+        let code = Self::image_code(period, d);
+        if code != NO_SHIFT {
+            let s = Self::image_shifts(period)[code as usize];
+            for k in 0..3 {
+                d[k] += s[k];
             }
         }
     }
+
+    /// The periodic image of a separation vector as a code: `9 (s_x + 1) + 3 (s_y + 1) +
+    /// (s_z + 1)`, the vector being shifted by `s_k` periods (`s_k` in -1, 0, 1);
+    /// [`NO_SHIFT`] for none.
+    #[inline(always)]
+    pub fn image_code(period: &[f64; 3], d: &[f64; 3]) -> u8 {
+        let mut code = 0u8;
+        for k in 0..3 {
+            let l = period[k];
+            let s = if l > 0.0 && d[k] > 0.5 * l {
+                0
+            } else if l > 0.0 && d[k] < -0.5 * l {
+                2
+            } else {
+                1
+            };
+            code = 3 * code + s;
+        }
+        code
+    }
+
+    /// The shift vectors (cm) of the image codes of [`Self::image_code`]. Adding `-l` is
+    /// exactly subtracting `l`, so a shifted separation is bitwise the minimum image.
+    pub fn image_shifts(period: &[f64; 3]) -> [[f64; 3]; 27] {
+        std::array::from_fn(|code| {
+            let digits = [code / 9, (code / 3) % 3, code % 3];
+            std::array::from_fn(|k| match digits[k] {
+                0 => -period[k],
+                2 => period[k],
+                _ => 0.0,
+            })
+        })
+    }
 }
+
+/// The image code of an unshifted separation.
+pub const NO_SHIFT: u8 = 13;
 
 /// A Verlet neighbour list in compressed-row form, with the pair history beside it.
 #[derive(Debug, Clone, Default)]
@@ -70,6 +103,10 @@ pub struct NeighborList {
     pub offsets: Vec<usize>,
     /// Neighbour indices.
     pub neigh: Vec<u32>,
+    /// Periodic image of each entry ([`Domain::image_code`] of `x_i - x_j`), fixed from the
+    /// build: while no grain has moved skin / 2, a pair within reach cannot change image
+    /// (periods are at least twice the cutoff).
+    pub image: Vec<u8>,
     /// Tangential shear displacement of each entry seen from its owner (cm); empty when the
     /// contact law has no history.
     pub history: Vec<[f64; 3]>,
@@ -86,8 +123,8 @@ pub struct NeighborList {
 
 /// Touching pairs of the previous list: offsets per old particle, (partner id, shear).
 type Carried = (Vec<usize>, Vec<(u64, [f64; 3])>);
-/// One chunk of a new list: entry counts per particle, neighbours, history.
-type ChunkList = (Vec<usize>, Vec<u32>, Vec<[f64; 3]>);
+/// One chunk of a new list: entry counts per particle, neighbours, images, history.
+type ChunkList = (Vec<usize>, Vec<u32>, Vec<u8>, Vec<[f64; 3]>);
 
 /// Per-axis cell layout.
 #[derive(Debug, Clone, Copy)]
@@ -166,6 +203,7 @@ impl NeighborList {
                 let j = new_index[self.neigh[e] as usize];
                 if j != u32::MAX {
                     out.neigh.push(j);
+                    out.image.push(self.image[e]);
                     if !self.history.is_empty() {
                         out.history.push(self.history[e]);
                     }
@@ -283,6 +321,7 @@ impl NeighborList {
         let pos = &p.pos;
         let radius = &p.radius;
         let ids = &p.id;
+        let shifts = Domain::image_shifts(&period);
         let chunk = 256;
         let parts: Vec<ChunkList> = (0..n.div_ceil(chunk))
             .into_par_iter()
@@ -290,6 +329,7 @@ impl NeighborList {
                 let range = b * chunk..((b + 1) * chunk).min(n);
                 let mut counts = Vec::with_capacity(range.len());
                 let mut neigh = Vec::new();
+                let mut image = Vec::new();
                 let mut hist = Vec::new();
                 for i in range {
                     let before = neigh.len();
@@ -308,10 +348,17 @@ impl NeighborList {
                                     }
                                     let mut d =
                                         [xi[0] - pos[j][0], xi[1] - pos[j][1], xi[2] - pos[j][2]];
-                                    Domain::min_image(&period, &mut d);
+                                    let code = Domain::image_code(&period, &d);
+                                    if code != NO_SHIFT {
+                                        let s = shifts[code as usize];
+                                        for k in 0..3 {
+                                            d[k] += s[k];
+                                        }
+                                    }
                                     let cut = ri + radius[j] + skin;
                                     if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
                                         neigh.push(j as u32);
+                                        image.push(code);
                                     }
                                 }
                             }
@@ -331,19 +378,21 @@ impl NeighborList {
                     }
                     counts.push(neigh.len() - before);
                 }
-                (counts, neigh, hist)
+                (counts, neigh, image, hist)
             })
             .collect();
         let total: usize = parts.iter().map(|p| p.1.len()).sum();
         let mut offsets = Vec::with_capacity(n + 1);
         let mut neigh = Vec::with_capacity(total);
+        let mut image = Vec::with_capacity(total);
         let mut history = Vec::with_capacity(if with_history { total } else { 0 });
         offsets.push(0);
-        for (counts, nb, h) in parts {
+        for (counts, nb, im, h) in parts {
             for c in counts {
                 offsets.push(offsets.last().copied().unwrap_or(0) + c);
             }
             neigh.extend_from_slice(&nb);
+            image.extend_from_slice(&im);
             history.extend_from_slice(&h);
         }
         // Only cross-block entries are transposed (see [`BLOCK`]).
@@ -371,6 +420,7 @@ impl NeighborList {
         Ok(Self {
             offsets,
             neigh,
+            image,
             history,
             pos_at_build: p.pos.clone(),
             skin,
