@@ -10,7 +10,7 @@ use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
 use super::integrator::{final_integrate, initial_integrate};
 use super::neighbor::{BLOCK, Domain, NO_SHIFT, NeighborList};
-use super::state::Particles;
+use super::state::{Particles, add_assign, sub_assign, sub_scaled};
 use super::walls::PlaneWall;
 use crate::frame::{ParticleFrame, SimBox};
 
@@ -310,36 +310,43 @@ impl Engine {
             .map(|(b, (((f_out, t_out), hist), (pf, pl)))| {
                 let mut worst: Worst = (0.0, 0, 0);
                 let base_i = b * BLOCK;
-                let end_i = base_i + f_out.len();
+                let nloc = f_out.len().min(t_out.len());
                 let base_k = offsets[base_i];
                 f_out.fill([0.0; 3]);
                 t_out.fill([0.0; 3]);
-                for local in 0..f_out.len() {
+                for local in 0..nloc {
                     let i = base_i + local;
                     let (xi, vi, wi, ri, mi) = (pos[i], vel[i], omega[i], radius[i], mass[i]);
                     // In-block partners of lower index have already added their share.
                     let mut f = f_out[local];
                     let mut t = t_out[local];
-                    let (lo, hi) = (offsets[i] - base_k, offsets[i + 1] - base_k);
+                    // One length for every per-entry slice, so that their indexing needs no
+                    // bounds check.
                     let nb = &neigh[offsets[i]..offsets[i + 1]];
-                    let im = &image[offsets[i]..offsets[i + 1]];
-                    let pf = &mut pf[lo..hi];
-                    let pl = &mut pl[lo..hi];
-                    let hist = if HIST { &mut hist[lo..hi] } else { &mut [][..] };
-                    for (e, (&j, &code)) in nb.iter().zip(im).enumerate() {
+                    let len = nb.len();
+                    let lo = offsets[i] - base_k;
+                    let im = &image[offsets[i]..offsets[i] + len];
+                    let pf = &mut pf[lo..lo + len];
+                    let pl = &mut pl[lo..lo + len];
+                    let hist = if HIST {
+                        &mut hist[lo..lo + len]
+                    } else {
+                        &mut [][..]
+                    };
+                    for e in 0..len {
+                        let (j, code) = (nb[e], im[e]);
                         let j = j as usize;
                         let xj = pos[j];
                         let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
                         if code != NO_SHIFT {
-                            let s = shifts[code as usize];
-                            for d in 0..3 {
-                                del[d] += s[d];
-                            }
+                            add_assign(&mut del, shifts[code as usize]);
                         }
                         let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
                         let rj = radius[j];
                         let radsum = ri + rj;
-                        let in_block = j < end_i;
+                        // j > i >= base_i: the offset in the block, or beyond it.
+                        let jl = j.wrapping_sub(base_i);
+                        let in_block = jl < nloc;
                         if rsq >= radsum * radsum {
                             if HIST {
                                 hist[e] = [0.0; 3];
@@ -369,16 +376,12 @@ impl Engine {
                             c.normal[2] + c.tangential[2],
                         ];
                         let lk = c.torque_lever;
-                        for d in 0..3 {
-                            f[d] += fk[d];
-                            t[d] -= ri * lk[d];
-                        }
+                        add_assign(&mut f, fk);
+                        sub_scaled(&mut t, ri, lk);
                         if in_block {
-                            let (fj, tj) = (&mut f_out[j - base_i], &mut t_out[j - base_i]);
-                            for d in 0..3 {
-                                fj[d] -= fk[d];
-                                tj[d] -= rj * lk[d];
-                            }
+                            let (fj, tj) = (&mut f_out[jl], &mut t_out[jl]);
+                            sub_assign(fj, fk);
+                            sub_scaled(tj, rj, lk);
                         } else {
                             pf[e] = fk;
                             pl[e] = lk;
@@ -405,29 +408,22 @@ impl Engine {
                     let (xj, vj, rj, mj) = (pos[j], vel[j], radius[j], mass[j]);
                     for &k in &rev_entry[rev_offsets[j]..rev_offsets[j + 1]] {
                         let (fk, lk) = (pair_force[k as usize], pair_lever[k as usize]);
-                        for d in 0..3 {
-                            f[d] -= fk[d];
-                            t[d] -= rj * lk[d];
-                        }
+                        sub_assign(f, fk);
+                        sub_scaled(t, rj, lk);
                     }
                     let mut mask = near_walls[j];
                     while mask != 0 {
                         let w_idx = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
                         if let Some((fw, overlap)) = cfg.walls[w_idx].force(xj, vj, rj, mj) {
-                            for d in 0..3 {
-                                f[d] += fw[d];
-                            }
+                            add_assign(f, fw);
                             let frac = overlap / rj;
                             if frac > worst.0 {
                                 worst = worse(worst, (frac, ids[j], -(w_idx as i64) - 1));
                             }
                         }
                     }
-                    let fb = cfg.body.force(mj, xj);
-                    for d in 0..3 {
-                        f[d] += fb[d];
-                    }
+                    add_assign(f, cfg.body.force(mj, xj));
                 }
                 worst
             })

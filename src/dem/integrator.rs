@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::state::{Particles, SPHERE_INERTIA};
+use super::state::{Particles, SPHERE_INERTIA, add_scaled, dot};
 
 /// Half kick with the current force/torque and a full drift; returns the largest squared
 /// displacement from `pos_at_build` (cm^2), for the Verlet-skin check.
@@ -22,15 +22,11 @@ pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) 
         .map(|(((((x, v), w), (f, t)), (&m, &r)), x0)| {
             let dtfm = dtf / m;
             let dtirot = dtfrot / (r * r * m);
-            let mut d2 = 0.0;
-            for k in 0..3 {
-                v[k] += dtfm * f[k];
-                x[k] += dt * v[k];
-                w[k] += dtirot * t[k];
-                let d = x[k] - x0[k];
-                d2 += d * d;
-            }
-            d2
+            add_scaled(v, dtfm, *f);
+            add_scaled(x, dt, *v);
+            add_scaled(w, dtirot, *t);
+            let d = [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]];
+            dot(d, d)
         })
         .reduce(|| 0.0, f64::max)
 }
@@ -48,10 +44,8 @@ pub fn final_integrate(p: &mut Particles, dt: f64) {
         .for_each(|(((v, w), (f, t)), (&m, &r))| {
             let dtfm = dtf / m;
             let dtirot = dtfrot / (r * r * m);
-            for k in 0..3 {
-                v[k] += dtfm * f[k];
-                w[k] += dtirot * t[k];
-            }
+            add_scaled(v, dtfm, *f);
+            add_scaled(w, dtirot, *t);
         });
 }
 

@@ -115,6 +115,39 @@ impl Particles {
     }
 }
 
+/// `y += s a`, componentwise (written out: a loop over three is not unrolled in the dev
+/// profile's debug-assertion build).
+#[inline(always)]
+pub(crate) fn add_scaled(y: &mut [f64; 3], s: f64, a: [f64; 3]) {
+    y[0] += s * a[0];
+    y[1] += s * a[1];
+    y[2] += s * a[2];
+}
+
+/// `y -= s a`, componentwise.
+#[inline(always)]
+pub(crate) fn sub_scaled(y: &mut [f64; 3], s: f64, a: [f64; 3]) {
+    y[0] -= s * a[0];
+    y[1] -= s * a[1];
+    y[2] -= s * a[2];
+}
+
+/// `y += a`, componentwise.
+#[inline(always)]
+pub(crate) fn add_assign(y: &mut [f64; 3], a: [f64; 3]) {
+    y[0] += a[0];
+    y[1] += a[1];
+    y[2] += a[2];
+}
+
+/// `y -= a`, componentwise.
+#[inline(always)]
+pub(crate) fn sub_assign(y: &mut [f64; 3], a: [f64; 3]) {
+    y[0] -= a[0];
+    y[1] -= a[1];
+    y[2] -= a[2];
+}
+
 /// Dot product.
 #[inline(always)]
 pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
