@@ -71,6 +71,8 @@ pub struct Engine {
     pair_lever: Vec<[f64; 3]>,
     /// Per particle, bit `w` set when wall `w` may touch it before the next rebuild.
     near_walls: Vec<u64>,
+    /// Some grain is fixed (the chute base).
+    any_fixed: bool,
 }
 
 impl Engine {
@@ -129,7 +131,9 @@ impl Engine {
             pair_force: Vec::new(),
             pair_lever: Vec::new(),
             near_walls: Vec::new(),
+            any_fixed: false,
         };
+        e.any_fixed = e.particles.any_fixed();
         e.near_walls = e.wall_candidates();
         e.compute_forces(false)?;
         Ok(e)
@@ -148,6 +152,12 @@ impl Engine {
     /// Number of neighbour-list entries (pairs within cutoff + skin).
     pub fn neighbor_entries(&self) -> usize {
         self.list.entries()
+    }
+
+    /// Number of stored pair histories: one per list entry with friction, none when
+    /// mu_p = 0 (the history would be rescaled to zero every step).
+    pub fn history_entries(&self) -> usize {
+        self.list.history.len()
     }
 
     /// Advances one time step.
@@ -227,6 +237,7 @@ impl Engine {
         }
         let old = self.list.retain(&keep);
         self.particles.retain(&keep);
+        self.any_fixed = self.particles.any_fixed();
         self.rebuild(Some(old))?;
         Ok(removed)
     }
@@ -246,17 +257,22 @@ impl Engine {
     /// adds walls and gravity. The blocks do not depend on the thread count and each sum runs
     /// in a fixed order, so neither does the result.
     fn compute_forces(&mut self, update: bool) -> Result<(), DemError> {
-        match (self.list.history.is_empty(), update) {
-            (false, true) => self.compute_forces_with::<true, true>(),
-            (false, false) => self.compute_forces_with::<true, false>(),
-            (true, true) => self.compute_forces_with::<false, true>(),
-            (true, false) => self.compute_forces_with::<false, false>(),
+        match (self.list.history.is_empty(), update, self.any_fixed) {
+            (false, true, false) => self.compute_forces_with::<true, true, false>(),
+            (false, false, false) => self.compute_forces_with::<true, false, false>(),
+            (true, true, false) => self.compute_forces_with::<false, true, false>(),
+            (true, false, false) => self.compute_forces_with::<false, false, false>(),
+            (false, true, true) => self.compute_forces_with::<true, true, true>(),
+            (false, false, true) => self.compute_forces_with::<true, false, true>(),
+            (true, true, true) => self.compute_forces_with::<false, true, true>(),
+            (true, false, true) => self.compute_forces_with::<false, false, true>(),
         }
     }
 
-    /// [`Self::compute_forces`] with the history (`HIST`) and its update (`UPDATE`) decided
-    /// at compile time, so that the pair loop carries no branch on them.
-    fn compute_forces_with<const HIST: bool, const UPDATE: bool>(
+    /// [`Self::compute_forces`] with the history (`HIST`), its update (`UPDATE`) and the
+    /// presence of fixed grains (`FIXED`) decided at compile time, so that the pair loop
+    /// carries no branch on them.
+    fn compute_forces_with<const HIST: bool, const UPDATE: bool, const FIXED: bool>(
         &mut self,
     ) -> Result<(), DemError> {
         let n = self.len();
@@ -273,6 +289,7 @@ impl Engine {
             &p.mass[..n],
             &p.id[..n],
         );
+        let fixed = &p.fixed[..n];
         let (offsets, neigh, image) = (&list.offsets[..=n], &list.neigh, &list.image);
         let shifts = Domain::image_shifts(&period);
         let entries = neigh.len();
@@ -365,7 +382,15 @@ impl Engine {
                             worst = worse(worst, (frac, ids[i], ids[j] as i64));
                         }
                         let mj = mass[j];
-                        let meff = mi * mj / (mi + mj);
+                        // LAMMPS gran/hooke/history: a frozen partner counts as infinitely
+                        // heavy.
+                        let meff = if FIXED && fixed[i] {
+                            mj
+                        } else if FIXED && fixed[j] {
+                            mi
+                        } else {
+                            mi * mj / (mi + mj)
+                        };
                         let vj = vel[j];
                         let vr = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
                         let shear = if HIST { Some(&mut hist[e]) } else { None };
@@ -423,7 +448,13 @@ impl Engine {
                             }
                         }
                     }
-                    add_assign(f, cfg.body.force(mj, xj));
+                    if FIXED && fixed[j] {
+                        // `fix freeze`: no force, no torque.
+                        *f = [0.0; 3];
+                        *t = [0.0; 3];
+                    } else {
+                        add_assign(f, cfg.body.force(mj, xj));
+                    }
                 }
                 worst
             })

@@ -1,32 +1,55 @@
 //! Velocity Verlet for spheres, as LAMMPS `fix nve/sphere`: a half kick of v and omega with
 //! the old force and torque and a drift of x ([`initial_integrate`]), the force evaluation,
-//! then a second half kick ([`final_integrate`]). Moment of inertia I = 0.4 m R^2.
+//! then a second half kick ([`final_integrate`]). Moment of inertia I = 0.4 m R^2. Fixed
+//! grains are not integrated (they are outside the deck's `nve/sphere` group).
 
 use rayon::prelude::*;
 
 use super::state::{Particles, SPHERE_INERTIA, add_scaled, dot};
+
+/// Grains per parallel chunk of the integrator.
+const CHUNK: usize = 512;
 
 /// Half kick with the current force/torque and a full drift; returns the largest squared
 /// displacement from `pos_at_build` (cm^2), for the Verlet-skin check.
 pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) -> f64 {
     let dtf = 0.5 * dt;
     let dtfrot = dtf / SPHERE_INERTIA;
+    let n = p.len();
+    let (force, torque, mass, radius, fixed) = (
+        &p.force[..n],
+        &p.torque[..n],
+        &p.mass[..n],
+        &p.radius[..n],
+        &p.fixed[..n],
+    );
+    let pos_at_build = &pos_at_build[..n];
     p.pos
-        .par_iter_mut()
-        .zip(p.vel.par_iter_mut())
-        .zip(p.omega.par_iter_mut())
-        .zip(p.force.par_iter().zip(p.torque.par_iter()))
-        .zip(p.mass.par_iter().zip(p.radius.par_iter()))
-        .zip(pos_at_build.par_iter())
-        .with_min_len(512)
-        .map(|(((((x, v), w), (f, t)), (&m, &r)), x0)| {
-            let dtfm = dtf / m;
-            let dtirot = dtfrot / (r * r * m);
-            add_scaled(v, dtfm, *f);
-            add_scaled(x, dt, *v);
-            add_scaled(w, dtirot, *t);
-            let d = [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]];
-            dot(d, d)
+        .par_chunks_mut(CHUNK)
+        .zip(p.vel.par_chunks_mut(CHUNK))
+        .zip(p.omega.par_chunks_mut(CHUNK))
+        .enumerate()
+        .map(|(c, ((x, v), w))| {
+            let base = c * CHUNK;
+            let len = x.len().min(v.len()).min(w.len());
+            let mut d2_max = 0.0f64;
+            for k in 0..len {
+                let i = base + k;
+                if fixed[i] {
+                    continue;
+                }
+                let m = mass[i];
+                let r = radius[i];
+                let dtfm = dtf / m;
+                let dtirot = dtfrot / (r * r * m);
+                add_scaled(&mut v[k], dtfm, force[i]);
+                add_scaled(&mut x[k], dt, v[k]);
+                add_scaled(&mut w[k], dtirot, torque[i]);
+                let x0 = pos_at_build[i];
+                let d = [x[k][0] - x0[0], x[k][1] - x0[1], x[k][2] - x0[2]];
+                d2_max = d2_max.max(dot(d, d));
+            }
+            d2_max
         })
         .reduce(|| 0.0, f64::max)
 }
@@ -35,17 +58,33 @@ pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) 
 pub fn final_integrate(p: &mut Particles, dt: f64) {
     let dtf = 0.5 * dt;
     let dtfrot = dtf / SPHERE_INERTIA;
+    let n = p.len();
+    let (force, torque, mass, radius, fixed) = (
+        &p.force[..n],
+        &p.torque[..n],
+        &p.mass[..n],
+        &p.radius[..n],
+        &p.fixed[..n],
+    );
     p.vel
-        .par_iter_mut()
-        .zip(p.omega.par_iter_mut())
-        .zip(p.force.par_iter().zip(p.torque.par_iter()))
-        .zip(p.mass.par_iter().zip(p.radius.par_iter()))
-        .with_min_len(512)
-        .for_each(|(((v, w), (f, t)), (&m, &r))| {
-            let dtfm = dtf / m;
-            let dtirot = dtfrot / (r * r * m);
-            add_scaled(v, dtfm, *f);
-            add_scaled(w, dtirot, *t);
+        .par_chunks_mut(CHUNK)
+        .zip(p.omega.par_chunks_mut(CHUNK))
+        .enumerate()
+        .for_each(|(c, (v, w))| {
+            let base = c * CHUNK;
+            let len = v.len().min(w.len());
+            for k in 0..len {
+                let i = base + k;
+                if fixed[i] {
+                    continue;
+                }
+                let m = mass[i];
+                let r = radius[i];
+                let dtfm = dtf / m;
+                let dtirot = dtfrot / (r * r * m);
+                add_scaled(&mut v[k], dtfm, force[i]);
+                add_scaled(&mut w[k], dtirot, torque[i]);
+            }
         });
 }
 

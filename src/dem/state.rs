@@ -25,6 +25,9 @@ pub struct Particles {
     pub force: Vec<[f64; 3]>,
     /// Torque of the last evaluation (dyn cm).
     pub torque: Vec<[f64; 3]>,
+    /// Fixed grains (the rough base of the inclined plane, LAMMPS `fix freeze`): never move,
+    /// feel no gravity, and a pair with one of them has m_eff = mass of the other.
+    pub fixed: Vec<bool>,
 }
 
 impl Particles {
@@ -59,6 +62,12 @@ impl Particles {
         self.omega.push([0.0; 3]);
         self.force.push([0.0; 3]);
         self.torque.push([0.0; 3]);
+        self.fixed.push(false);
+    }
+
+    /// True when some grain is fixed.
+    pub fn any_fixed(&self) -> bool {
+        self.fixed.iter().any(|&f| f)
     }
 
     /// Largest radius (cm), 0 when empty.
@@ -97,6 +106,7 @@ impl Particles {
         filter(&mut self.omega, keep);
         filter(&mut self.force, keep);
         filter(&mut self.torque, keep);
+        filter(&mut self.fixed, keep);
     }
 
     /// Reorders the particles so that new index `k` holds old particle `order[k]`.
@@ -112,6 +122,7 @@ impl Particles {
         apply(&mut self.omega, order);
         apply(&mut self.force, order);
         apply(&mut self.torque, order);
+        apply(&mut self.fixed, order);
     }
 }
 
