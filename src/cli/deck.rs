@@ -40,21 +40,38 @@ pub struct DeckArgs {
     pub force: bool,
 }
 
+/// The chute of `--chute --angle NU` with the scene options that apply to it (`--dp`,
+/// `--seed`, `--mu-p`, `--dt`, `--scale`), for the deck and for `simulate --chute`.
+pub(crate) fn chute_scene(args: &SceneArgs, angle: Option<f64>) -> Result<ChuteScene> {
+    let angle = angle.context("--chute needs --angle DEGREES")?;
+    if !(angle.is_finite() && angle > 0.0 && angle < 90.0) {
+        bail!("--angle {angle}: expected an inclination strictly between 0 and 90 degrees");
+    }
+    let d_p = args.dp.unwrap_or(0.1);
+    let mut scene = ChuteScene::paper(angle, d_p);
+    if let Some(scale) = args.scale {
+        scene = scene.at_scale(scale);
+    }
+    if let Some(seed) = args.seed {
+        scene.seed = seed;
+    }
+    if let Some(mu) = args.mu_p {
+        scene.contact.mu_p = mu;
+    }
+    if let Some(dt) = args.dt {
+        if !(dt.is_finite() && dt > 0.0) {
+            bail!("--dt {dt}: expected a positive time step in seconds");
+        }
+        scene.dt = dt;
+    }
+    Ok(scene)
+}
+
 /// Runs `deck`.
 pub fn run(a: DeckArgs) -> Result<()> {
     if a.chute {
-        let angle = a.angle.context("--chute needs --angle DEGREES")?;
-        if !(angle.is_finite() && angle > 0.0 && angle < 90.0) {
-            bail!("--angle {angle}: expected an inclination strictly between 0 and 90 degrees");
-        }
-        let d_p = a.scene.dp.unwrap_or(0.1);
-        let mut scene = ChuteScene::paper(angle, d_p);
-        if let Some(seed) = a.scene.seed {
-            scene.seed = seed;
-        }
-        if let Some(mu) = a.scene.mu_p {
-            scene.contact.mu_p = mu;
-        }
+        let scene = chute_scene(&a.scene, a.angle)?;
+        let angle = scene.angle_deg;
         let p = write_chute_deck(&scene, &a.out, a.force)?;
         println!(
             "{}: chute at {angle} deg, {} flowing grains on {} base grains, {} steps",

@@ -1,5 +1,7 @@
 //! `hopper-fit simulate`: runs a wedge scene on the native DEM and writes a run folder
-//! (scene.toml, count.txt, dumps/*.gz in the deck's layout, summary.json).
+//! (scene.toml, count.txt, dumps/*.gz in the deck's layout, summary.json); with `--chute
+//! --angle NU` the inclined plane (scene.toml, dumps/chute.*.particles.gz, profile.txt as the
+//! chute deck writes them, summary.json, and the mu(I) points read back from profile.txt).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -10,7 +12,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::SceneArgs;
-use crate::dem::{DumpSink, Progress, WedgeRun};
+use crate::dem::{ChuteRun, DumpSink, Progress, WedgeRun};
+use crate::fit::inclined_plane::{depth_bins, rheology_points};
 
 /// Arguments of `simulate`.
 #[derive(Debug, Args)]
@@ -33,6 +36,12 @@ pub struct SimulateArgs {
     /// Analyse the run when it ends (as `hopper-fit --dumps OUT/dumps/*`), into OUT/analysis.
     #[arg(long)]
     pub analyze: bool,
+    /// The inclined plane (rough base, periodic x and y) instead of the wedge.
+    #[arg(long, conflicts_with_all = ["system", "scene", "analyze"])]
+    pub chute: bool,
+    /// Inclination nu of the chute in degrees (paper: 19.5 to 24).
+    #[arg(long, requires = "chute")]
+    pub angle: Option<f64>,
 }
 
 /// Refuses a non-empty folder unless `force`.
@@ -64,18 +73,93 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     Ok(b.build()?)
 }
 
+/// Sets the Ctrl-C handler that asks the run to stop after the current step.
+fn stop_flag() -> Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let s = stop.clone();
+    ctrlc::set_handler(move || s.store(true, Ordering::Relaxed))
+        .context("installing the Ctrl-C handler")?;
+    Ok(stop)
+}
+
+/// `simulate --chute`: the inclined plane on the native engine.
+fn run_chute(a: SimulateArgs) -> Result<()> {
+    let scene = super::deck::chute_scene(&a.scene, a.angle)?;
+    prepare_out_dir(&a.out, a.force)?;
+    std::fs::write(a.out.join("scene.toml"), toml::to_string(&scene)?)
+        .with_context(|| format!("writing {}/scene.toml", a.out.display()))?;
+    let stop = stop_flag()?;
+    let pool = thread_pool(a.threads)?;
+    let bar = if a.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1)
+    };
+    bar.set_style(ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} steps  {msg}",
+    )?);
+    let dt = scene.dt;
+    let mut on_progress = |step: u64, total: u64, rate: f64| {
+        bar.set_length(total);
+        bar.set_position(step);
+        bar.set_message(format!(
+            "t = {:.4} s  {rate:.2e} particle-steps/s",
+            step as f64 * dt
+        ));
+    };
+    let summary = pool.install(|| -> Result<_> {
+        let run = ChuteRun::new(&scene, Some(&a.out), &stop, &mut on_progress)?;
+        Ok(run.run()?)
+    })?;
+    bar.finish_and_clear();
+    std::fs::write(
+        a.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )
+    .with_context(|| format!("writing {}/summary.json", a.out.display()))?;
+    println!(
+        "{}: {} steps ({:.4} s simulated) in {:.1} s wall, {:.3e} particle-steps/s; \
+         {} flowing grains on {} base grains, mean v_x = {:.3} cm/s; {} frames in {}",
+        scene.name,
+        summary.steps,
+        summary.time,
+        summary.wall_seconds,
+        summary.particle_steps / summary.wall_seconds,
+        summary.n_flow,
+        summary.n_base,
+        summary.mean_vx,
+        summary.frames,
+        a.out.display()
+    );
+    if summary.interrupted {
+        println!("interrupted: the files written so far are complete");
+        return Ok(());
+    }
+    // The same path as for a LAMMPS chute run: profile.txt -> depth bins -> mu(I) points.
+    let path = a.out.join("profile.txt");
+    let crate::io::AveFile::Blocks(profile) = crate::io::read_ave(&path)? else {
+        bail!("{}: not a fix ave/chunk file", path.display());
+    };
+    let bins = depth_bins(&profile)?;
+    let area = scene.l_x * scene.l_y;
+    let points = rheology_points(&bins, area, scene.particles.d_p, scene.particles.rho_p, 2, 0.5)?;
+    println!("z (cm)     I          mu         phi");
+    for p in &points {
+        println!("{:<10.4} {:<10.4e} {:<10.4} {:.4}", p.z, p.i, p.mu, p.phi);
+    }
+    Ok(())
+}
+
 /// Runs `simulate`.
 pub fn run(a: SimulateArgs) -> Result<()> {
+    if a.chute {
+        return run_chute(a);
+    }
     let scene = a.scene.resolve(None)?;
     prepare_out_dir(&a.out, a.force)?;
     std::fs::write(a.out.join("scene.toml"), toml::to_string(&scene)?)
         .with_context(|| format!("writing {}/scene.toml", a.out.display()))?;
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
-            .context("installing the Ctrl-C handler")?;
-    }
+    let stop = stop_flag()?;
     let pool = thread_pool(a.threads)?;
     let bar = if a.quiet {
         ProgressBar::hidden()

@@ -532,11 +532,12 @@ impl Engine {
         out
     }
 
-    /// The particles now as a frame sorted by id (columns of the deck's `dump custom`:
-    /// radius, mass, x, v, and omega in `extra` as `omegax`, `omegay`, `omegaz`).
+    /// The mobile particles now as a frame sorted by id (columns of the deck's `dump custom`:
+    /// radius, mass, x, v, and omega in `extra` as `omegax`, `omegay`, `omegaz`). Fixed
+    /// grains are left out, as the chute deck dumps only its flowing group.
     pub fn particle_frame(&self) -> ParticleFrame {
         let p = &self.particles;
-        let mut order: Vec<usize> = (0..p.len()).collect();
+        let mut order: Vec<usize> = (0..p.len()).filter(|&i| !p.fixed[i]).collect();
         order.sort_by_key(|&i| p.id[i]);
         let d = &self.config.domain;
         let flag = |k: usize| {
@@ -556,7 +557,7 @@ impl Engine {
                 boundary: [flag(0), flag(1), flag(2)],
             },
             id: order.iter().map(|&i| p.id[i]).collect(),
-            atom_type: Some(vec![1; p.len()]),
+            atom_type: Some(vec![1; order.len()]),
             radius: Some(order.iter().map(|&i| p.radius[i]).collect()),
             mass: Some(order.iter().map(|&i| p.mass[i]).collect()),
             pos: order.iter().map(|&i| p.pos[i]).collect(),

@@ -5,7 +5,8 @@
 //! One file per stage: [`state`] (particle arrays), [`neighbor`] (cell lists + Verlet skin),
 //! [`contact`] (the pair law), [`walls`] (frictionless plane walls), [`body_force`] (gravity),
 //! [`integrator`] (velocity Verlet for spheres), [`engine`] (one time step, threads),
-//! [`wedge`] (the Sec. III protocol driver), [`output`] (frames, dumps, N(t)).
+//! [`wedge`] (the Sec. III protocol driver), [`chute`] (the inclined plane), [`output`]
+//! (frames, dumps, N(t)).
 //!
 //! Threads: each pair is evaluated once, by the particle of lower index, into a per-pair force
 //! buffer; every particle then sums its own pairs and subtracts the pairs in which it is the
@@ -15,6 +16,7 @@
 //! Units: CGS (cm, g, s, dyn).
 
 pub mod body_force;
+pub mod chute;
 pub mod contact;
 pub mod engine;
 pub mod error;
@@ -26,6 +28,7 @@ pub mod walls;
 pub mod wedge;
 
 pub use body_force::BodyForce;
+pub use chute::{ChuteRun, ChuteSummary};
 pub use contact::{ContactRecord, PairLaw};
 pub use engine::{Engine, EngineConfig, MAX_OVERLAP_FRACTION, MAX_WALLS, MIN_STEPS_PER_COLLISION};
 pub use error::DemError;

@@ -119,7 +119,7 @@ pub const PARTICLE_COLUMNS: &str = "id type radius mass x y z vx vy vz omegax om
 /// Columns of the deck's `dump local`.
 pub const CONTACT_COLUMNS: &str = "c_cp[1] c_cp[2] c_cf[1] c_cf[2] c_cf[3] c_cf[4] c_cf[5] c_cf[6] c_cf[7] c_cf[8] c_cf[9] c_cf[10]";
 
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DemError + '_ {
+pub(crate) fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DemError + '_ {
     move |source| DemError::Io {
         path: path.display().to_string(),
         source,
@@ -151,18 +151,26 @@ impl DumpSink {
         name: &str,
         body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
     ) -> Result<(), DemError> {
-        let path = self.dir.join("dumps").join(name);
-        let tmp = path.with_extension("gz.part");
-        let result = (|| {
-            let mut gz = GzEncoder::new(BufWriter::new(File::create(&tmp)?), Compression::fast());
-            body(&mut gz)?;
-            gz.finish()?.flush()?;
-            std::fs::rename(&tmp, &path)
-        })();
-        result.map_err(io_err(&path))?;
+        write_gz_file(&self.dir.join("dumps").join(name), body)?;
         self.files_written += 1;
         Ok(())
     }
+}
+
+/// Writes a gzip file under a `.part` name and renames it when complete, so that an
+/// interrupted run leaves only whole files.
+pub(crate) fn write_gz_file(
+    path: &Path,
+    body: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), DemError> {
+    let tmp = path.with_extension("gz.part");
+    let result = (|| {
+        let mut gz = GzEncoder::new(BufWriter::new(File::create(&tmp)?), Compression::fast());
+        body(&mut gz)?;
+        gz.finish()?.flush()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(io_err(path))
 }
 
 impl FrameSink for DumpSink {

@@ -10,6 +10,7 @@
 use serde::Serialize;
 
 use super::FitError;
+use crate::io::AveBlocks;
 
 /// One depth bin of an inclined-plane profile.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -39,6 +40,44 @@ pub struct RheologyPoint {
     pub mu: f64,
     /// Solid fraction phi = density / rho_p.
     pub phi: f64,
+}
+
+/// The depth bins of the last output of a `profile.txt` (`fix ave/chunk` of `chute.in`, or
+/// the native chute's file in the same layout); refuses a file without the columns
+/// `Coord1 Ncount vx density/mass c_sa[3] c_sa[5]`.
+pub fn depth_bins(profile: &AveBlocks) -> Result<Vec<DepthBin>, FitError> {
+    const WHAT: &str = "inclined-plane depth profile";
+    let col = |name: &str| {
+        profile.column_index(name).ok_or_else(|| FitError::Invalid {
+            what: WHAT,
+            detail: format!(
+                "no column `{name}` (columns: {})",
+                profile.columns.join(" ")
+            ),
+        })
+    };
+    let (z, count, density, vx, sxz, szz) = (
+        col("Coord1")?,
+        col("Ncount")?,
+        col("density/mass")?,
+        col("vx")?,
+        col("c_sa[5]")?,
+        col("c_sa[3]")?,
+    );
+    let last = profile.blocks.last().ok_or_else(|| FitError::Invalid {
+        what: WHAT,
+        detail: "no output block".into(),
+    })?;
+    Ok((0..last.len())
+        .map(|r| DepthBin {
+            z: last.data[z][r],
+            count: last.data[count][r],
+            density: last.data[density][r],
+            vx: last.data[vx][r],
+            c_sa_xz: last.data[sxz][r],
+            c_sa_zz: last.data[szz][r],
+        })
+        .collect())
 }
 
 /// Converts a depth profile (bins in increasing z, uniform height `dz`, horizontal area

@@ -2,7 +2,7 @@ use serde::{Deserialize, Serialize};
 
 use super::contact::ContactParams;
 use super::particles::ParticleParams;
-use super::{G_CGS, catalogue::system};
+use super::{G_CGS, Scale, catalogue::system};
 
 /// Flow down a rough inclined plane (paper Sec. III, used for the Jop et al. mu(I) fit):
 /// a periodic box in x and y over a base of fixed grains on a square grid, each raised by a
@@ -72,6 +72,26 @@ impl ChuteScene {
             startup_s: 1.0,
             collect_s: 0.5,
             sample_every_s: 0.01,
+        }
+    }
+
+    /// The chute at a reduced scale, keeping the depth of the layer (about 26 d_p) and the
+    /// contact law: `Ci` a box of 10 x 5 d_p with 1500 grains, 0.5 s start-up and 0.25 s
+    /// collection; `Tiny` 6 x 5 d_p with 900 grains, 0.2 s and 0.05 s (tests, not physics).
+    pub fn at_scale(&self, scale: Scale) -> Self {
+        let d = self.particles.d_p;
+        let (l_x, l_y, n, startup, collect) = match scale {
+            Scale::Full => return self.clone(),
+            Scale::Ci => (10.0 * d, 5.0 * d, 1500, 0.5, 0.25),
+            Scale::Tiny => (6.0 * d, 5.0 * d, 900, 0.2, 0.05),
+        };
+        Self {
+            l_x,
+            l_y,
+            n_particles: n,
+            startup_s: startup,
+            collect_s: collect,
+            ..self.clone()
         }
     }
 }
