@@ -9,8 +9,8 @@ use super::body_force::BodyForce;
 use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
 use super::integrator::{final_integrate, initial_integrate};
-use super::neighbor::{Domain, NeighborList};
-use super::state::Particles;
+use super::neighbor::{BLOCK, Domain, NO_SHIFT, NeighborList};
+use super::state::{Particles, add_assign, sub_assign, sub_scaled};
 use super::walls::PlaneWall;
 use crate::frame::{ParticleFrame, SimBox};
 
@@ -20,6 +20,9 @@ pub const MAX_OVERLAP_FRACTION: f64 = 0.1;
 
 /// Fewest time steps per binary collision time the engine accepts (the paper uses 50).
 pub const MIN_STEPS_PER_COLLISION: f64 = 10.0;
+
+/// Most plane walls an engine takes (one bit each in the per-grain wall mask).
+pub const MAX_WALLS: usize = 64;
 
 /// What the engine integrates: contact law (with dt), walls, body force, box, skin.
 #[derive(Debug, Clone, PartialEq)]
@@ -66,6 +69,10 @@ pub struct Engine {
     pair_force: Vec<[f64; 3]>,
     /// Per-entry torque lever (dyn), scratch of the force pass.
     pair_lever: Vec<[f64; 3]>,
+    /// Per particle, bit `w` set when wall `w` may touch it before the next rebuild.
+    near_walls: Vec<u64>,
+    /// Some grain is fixed (the chute base).
+    any_fixed: bool,
 }
 
 impl Engine {
@@ -83,6 +90,12 @@ impl Engine {
             return Err(DemError::Invalid(format!(
                 "skin {} cm is not positive",
                 config.skin
+            )));
+        }
+        if config.walls.len() > MAX_WALLS {
+            return Err(DemError::Invalid(format!(
+                "{} walls; the engine handles at most {MAX_WALLS}",
+                config.walls.len()
             )));
         }
         if !particles.is_empty() {
@@ -117,7 +130,11 @@ impl Engine {
             rebuilds: 1,
             pair_force: Vec::new(),
             pair_lever: Vec::new(),
+            near_walls: Vec::new(),
+            any_fixed: false,
         };
+        e.any_fixed = e.particles.any_fixed();
+        e.near_walls = e.wall_candidates();
         e.compute_forces(false)?;
         Ok(e)
     }
@@ -135,6 +152,12 @@ impl Engine {
     /// Number of neighbour-list entries (pairs within cutoff + skin).
     pub fn neighbor_entries(&self) -> usize {
         self.list.entries()
+    }
+
+    /// Number of stored pair histories: one per list entry with friction, none when
+    /// mu_p = 0 (the history would be rescaled to zero every step).
+    pub fn history_entries(&self) -> usize {
+        self.list.history.len()
     }
 
     /// Advances one time step.
@@ -171,7 +194,29 @@ impl Engine {
             self.step,
         )?;
         self.rebuilds += 1;
+        self.near_walls = self.wall_candidates();
         Ok(())
+    }
+
+    /// The walls each particle may touch before the next rebuild: those closer than its
+    /// radius plus the skin at the build (a grain moves less than skin / 2 between builds),
+    /// so that the other grains skip the wall work. A wall behind which a grain sits counts
+    /// too (its distance is negative), though it exerts no force.
+    fn wall_candidates(&self) -> Vec<u64> {
+        let p = &self.particles;
+        let skin = self.config.skin;
+        p.pos
+            .iter()
+            .zip(&p.radius)
+            .map(|(&x, &r)| {
+                self.config
+                    .walls
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, w)| w.distance(x) < r + skin)
+                    .fold(0u64, |m, (k, _)| m | (1 << k))
+            })
+            .collect()
     }
 
     /// Removes the particles for which `remove(index)` is true, keeping the history of the
@@ -192,6 +237,7 @@ impl Engine {
         }
         let old = self.list.retain(&keep);
         self.particles.retain(&keep);
+        self.any_fixed = self.particles.any_fixed();
         self.rebuild(Some(old))?;
         Ok(removed)
     }
@@ -203,23 +249,49 @@ impl Engine {
 
     /// Evaluates all forces and torques; `update` advances the pair history.
     ///
-    /// Two passes, each parallel over blocks of particles: (1) every pair of the half list is
-    /// evaluated once by its owner (the lower index), which keeps its share and stores the pair
-    /// force and torque lever; (2) every particle subtracts the stored forces of the pairs in
-    /// which it is the second partner (transposed list, ascending), then adds walls and
-    /// gravity. Each sum runs in a fixed order, whatever the thread count.
+    /// Two passes, each parallel over fixed blocks of [`BLOCK`] particles: (1) every pair of
+    /// the half list is evaluated once by its owner (the lower index), which keeps its share;
+    /// the partner's share is added at once when the partner is in the same block, and stored
+    /// per entry otherwise; (2) every particle subtracts the stored forces of the pairs in
+    /// which it is the second partner from another block (transposed list, ascending), then
+    /// adds walls and gravity. The blocks do not depend on the thread count and each sum runs
+    /// in a fixed order, so neither does the result.
     fn compute_forces(&mut self, update: bool) -> Result<(), DemError> {
-        const BLOCK: usize = 64;
+        match (self.list.history.is_empty(), update, self.any_fixed) {
+            (false, true, false) => self.compute_forces_with::<true, true, false>(),
+            (false, false, false) => self.compute_forces_with::<true, false, false>(),
+            (true, true, false) => self.compute_forces_with::<false, true, false>(),
+            (true, false, false) => self.compute_forces_with::<false, false, false>(),
+            (false, true, true) => self.compute_forces_with::<true, true, true>(),
+            (false, false, true) => self.compute_forces_with::<true, false, true>(),
+            (true, true, true) => self.compute_forces_with::<false, true, true>(),
+            (true, false, true) => self.compute_forces_with::<false, false, true>(),
+        }
+    }
+
+    /// [`Self::compute_forces`] with the history (`HIST`), its update (`UPDATE`) and the
+    /// presence of fixed grains (`FIXED`) decided at compile time, so that the pair loop
+    /// carries no branch on them.
+    fn compute_forces_with<const HIST: bool, const UPDATE: bool, const FIXED: bool>(
+        &mut self,
+    ) -> Result<(), DemError> {
         let n = self.len();
         let p = &mut self.particles;
         let list = &mut self.list;
         let cfg = &self.config;
         let law = cfg.law;
         let period = cfg.domain.periods();
-        let (pos, vel, omega, radius, mass, ids) =
-            (&p.pos, &p.vel, &p.omega, &p.radius, &p.mass, &p.id);
-        let (offsets, neigh) = (&list.offsets, &list.neigh);
-        let with_history = !list.history.is_empty();
+        let (pos, vel, omega, radius, mass, ids) = (
+            &p.pos[..n],
+            &p.vel[..n],
+            &p.omega[..n],
+            &p.radius[..n],
+            &p.mass[..n],
+            &p.id[..n],
+        );
+        let fixed = &p.fixed[..n];
+        let (offsets, neigh, image) = (&list.offsets[..=n], &list.neigh, &list.image);
+        let shifts = Domain::image_shifts(&period);
         let entries = neigh.len();
         self.pair_force.resize(entries, [0.0; 3]);
         self.pair_lever.resize(entries, [0.0; 3]);
@@ -234,8 +306,7 @@ impl Engine {
             let mut l_rest: &mut [[f64; 3]] = &mut self.pair_lever;
             for b in 0..nblocks {
                 let len = block_len(b);
-                let (h, r) =
-                    std::mem::take(&mut h_rest).split_at_mut(if with_history { len } else { 0 });
+                let (h, r) = std::mem::take(&mut h_rest).split_at_mut(if HIST { len } else { 0 });
                 hist_blocks.push(h);
                 h_rest = r;
                 let (f, r) = std::mem::take(&mut f_rest).split_at_mut(len);
@@ -256,29 +327,51 @@ impl Engine {
             .map(|(b, (((f_out, t_out), hist), (pf, pl)))| {
                 let mut worst: Worst = (0.0, 0, 0);
                 let base_i = b * BLOCK;
+                let nloc = f_out.len().min(t_out.len());
                 let base_k = offsets[base_i];
-                for (local, (f_slot, t_slot)) in f_out.iter_mut().zip(t_out.iter_mut()).enumerate()
-                {
+                f_out.fill([0.0; 3]);
+                t_out.fill([0.0; 3]);
+                for local in 0..nloc {
                     let i = base_i + local;
                     let (xi, vi, wi, ri, mi) = (pos[i], vel[i], omega[i], radius[i], mass[i]);
-                    let mut f = [0.0; 3];
-                    let mut t = [0.0; 3];
-                    let first = offsets[i] - base_k;
-                    for (e, &j) in neigh[offsets[i]..offsets[i + 1]].iter().enumerate() {
-                        let kl = first + e;
+                    // In-block partners of lower index have already added their share.
+                    let mut f = f_out[local];
+                    let mut t = t_out[local];
+                    // One length for every per-entry slice, so that their indexing needs no
+                    // bounds check.
+                    let nb = &neigh[offsets[i]..offsets[i + 1]];
+                    let len = nb.len();
+                    let lo = offsets[i] - base_k;
+                    let im = &image[offsets[i]..offsets[i] + len];
+                    let pf = &mut pf[lo..lo + len];
+                    let pl = &mut pl[lo..lo + len];
+                    let hist = if HIST {
+                        &mut hist[lo..lo + len]
+                    } else {
+                        &mut [][..]
+                    };
+                    for e in 0..len {
+                        let (j, code) = (nb[e], im[e]);
                         let j = j as usize;
                         let xj = pos[j];
                         let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                        Domain::min_image(&period, &mut del);
+                        if code != NO_SHIFT {
+                            add_assign(&mut del, shifts[code as usize]);
+                        }
                         let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
                         let rj = radius[j];
                         let radsum = ri + rj;
+                        // j > i >= base_i: the offset in the block, or beyond it.
+                        let jl = j.wrapping_sub(base_i);
+                        let in_block = jl < nloc;
                         if rsq >= radsum * radsum {
-                            if with_history {
-                                hist[kl] = [0.0; 3];
+                            if HIST {
+                                hist[e] = [0.0; 3];
                             }
-                            pf[kl] = [0.0; 3];
-                            pl[kl] = [0.0; 3];
+                            if !in_block {
+                                pf[e] = [0.0; 3];
+                                pl[e] = [0.0; 3];
+                            }
                             continue;
                         }
                         // Only overlaps beyond the limit need their size (a sqrt and a division).
@@ -289,35 +382,45 @@ impl Engine {
                             worst = worse(worst, (frac, ids[i], ids[j] as i64));
                         }
                         let mj = mass[j];
-                        let meff = mi * mj / (mi + mj);
+                        // LAMMPS gran/hooke/history: a frozen partner counts as infinitely
+                        // heavy.
+                        let meff = if FIXED && fixed[i] {
+                            mj
+                        } else if FIXED && fixed[j] {
+                            mi
+                        } else {
+                            mi * mj / (mi + mj)
+                        };
                         let vj = vel[j];
                         let vr = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
-                        let shear = if with_history {
-                            Some(&mut hist[kl])
-                        } else {
-                            None
-                        };
-                        let c = law.force(del, rsq, ri, rj, vr, wi, omega[j], meff, shear, update);
+                        let shear = if HIST { Some(&mut hist[e]) } else { None };
+                        let c = law.force(del, rsq, ri, rj, vr, wi, omega[j], meff, shear, UPDATE);
                         let fk = [
                             c.normal[0] + c.tangential[0],
                             c.normal[1] + c.tangential[1],
                             c.normal[2] + c.tangential[2],
                         ];
-                        for d in 0..3 {
-                            f[d] += fk[d];
-                            t[d] -= ri * c.torque_lever[d];
+                        let lk = c.torque_lever;
+                        add_assign(&mut f, fk);
+                        sub_scaled(&mut t, ri, lk);
+                        if in_block {
+                            let (fj, tj) = (&mut f_out[jl], &mut t_out[jl]);
+                            sub_assign(fj, fk);
+                            sub_scaled(tj, rj, lk);
+                        } else {
+                            pf[e] = fk;
+                            pl[e] = lk;
                         }
-                        pf[kl] = fk;
-                        pl[kl] = c.torque_lever;
                     }
-                    *f_slot = f;
-                    *t_slot = t;
+                    f_out[local] = f;
+                    t_out[local] = t;
                 }
                 worst
             })
             .reduce(|| (0.0, 0, 0), worse);
         let (rev_offsets, rev_entry) = (&list.rev_offsets, &list.rev_entry);
         let (pair_force, pair_lever) = (&self.pair_force, &self.pair_lever);
+        let near_walls = &self.near_walls[..n];
         let worst_walls = p
             .force
             .par_chunks_mut(BLOCK)
@@ -330,25 +433,27 @@ impl Engine {
                     let (xj, vj, rj, mj) = (pos[j], vel[j], radius[j], mass[j]);
                     for &k in &rev_entry[rev_offsets[j]..rev_offsets[j + 1]] {
                         let (fk, lk) = (pair_force[k as usize], pair_lever[k as usize]);
-                        for d in 0..3 {
-                            f[d] -= fk[d];
-                            t[d] -= rj * lk[d];
-                        }
+                        sub_assign(f, fk);
+                        sub_scaled(t, rj, lk);
                     }
-                    for (w_idx, w) in cfg.walls.iter().enumerate() {
-                        if let Some((fw, overlap)) = w.force(xj, vj, rj, mj) {
-                            for d in 0..3 {
-                                f[d] += fw[d];
-                            }
+                    let mut mask = near_walls[j];
+                    while mask != 0 {
+                        let w_idx = mask.trailing_zeros() as usize;
+                        mask &= mask - 1;
+                        if let Some((fw, overlap)) = cfg.walls[w_idx].force(xj, vj, rj, mj) {
+                            add_assign(f, fw);
                             let frac = overlap / rj;
                             if frac > worst.0 {
                                 worst = worse(worst, (frac, ids[j], -(w_idx as i64) - 1));
                             }
                         }
                     }
-                    let fb = cfg.body.force(mj, xj);
-                    for d in 0..3 {
-                        f[d] += fb[d];
+                    if FIXED && fixed[j] {
+                        // `fix freeze`: no force, no torque.
+                        *f = [0.0; 3];
+                        *t = [0.0; 3];
+                    } else {
+                        add_assign(f, cfg.body.force(mj, xj));
                     }
                 }
                 worst
@@ -427,11 +532,12 @@ impl Engine {
         out
     }
 
-    /// The particles now as a frame sorted by id (columns of the deck's `dump custom`:
-    /// radius, mass, x, v, and omega in `extra` as `omegax`, `omegay`, `omegaz`).
+    /// The mobile particles now as a frame sorted by id (columns of the deck's `dump custom`:
+    /// radius, mass, x, v, and omega in `extra` as `omegax`, `omegay`, `omegaz`). Fixed
+    /// grains are left out, as the chute deck dumps only its flowing group.
     pub fn particle_frame(&self) -> ParticleFrame {
         let p = &self.particles;
-        let mut order: Vec<usize> = (0..p.len()).collect();
+        let mut order: Vec<usize> = (0..p.len()).filter(|&i| !p.fixed[i]).collect();
         order.sort_by_key(|&i| p.id[i]);
         let d = &self.config.domain;
         let flag = |k: usize| {
@@ -451,7 +557,7 @@ impl Engine {
                 boundary: [flag(0), flag(1), flag(2)],
             },
             id: order.iter().map(|&i| p.id[i]).collect(),
-            atom_type: Some(vec![1; p.len()]),
+            atom_type: Some(vec![1; order.len()]),
             radius: Some(order.iter().map(|&i| p.radius[i]).collect()),
             mass: Some(order.iter().map(|&i| p.mass[i]).collect()),
             pos: order.iter().map(|&i| p.pos[i]).collect(),

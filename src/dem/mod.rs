@@ -6,7 +6,8 @@
 //! [`contact`] (the pair law), [`walls`] (frictionless plane walls), [`body_force`] (gravity),
 //! [`integrator`] (velocity Verlet for spheres), [`data_file`] (configurations shared with
 //! LAMMPS `read_data`), [`engine`] (one time step, threads),
-//! [`wedge`] (the Sec. III protocol driver), [`output`] (frames, dumps, N(t)).
+//! [`wedge`] (the Sec. III protocol driver), [`chute`] (the inclined plane), [`output`]
+//! (frames, dumps, N(t)).
 //!
 //! Threads: each pair is evaluated once, by the particle of lower index, into a per-pair force
 //! buffer; every particle then sums its own pairs and subtracts the pairs in which it is the
@@ -16,6 +17,7 @@
 //! Units: CGS (cm, g, s, dyn).
 
 pub mod body_force;
+pub mod chute;
 pub mod contact;
 pub mod data_file;
 pub mod engine;
@@ -28,9 +30,10 @@ pub mod walls;
 pub mod wedge;
 
 pub use body_force::BodyForce;
+pub use chute::{ChuteRun, ChuteSummary};
 pub use contact::{ContactRecord, PairLaw};
 pub use data_file::{DataFile, read_data_file, write_data_file};
-pub use engine::{Engine, EngineConfig, MAX_OVERLAP_FRACTION, MIN_STEPS_PER_COLLISION};
+pub use engine::{Engine, EngineConfig, MAX_OVERLAP_FRACTION, MAX_WALLS, MIN_STEPS_PER_COLLISION};
 pub use error::DemError;
 pub use neighbor::Domain;
 pub use output::{DumpSink, FrameSink, MemorySink, NullSink};

@@ -13,6 +13,11 @@ use rayon::prelude::*;
 use super::error::DemError;
 use super::state::Particles;
 
+/// Particles per block of the force pass. Pairs within a block are summed at once, pairs
+/// across blocks through the transposed list; fixed, so results do not depend on the thread
+/// count.
+pub const BLOCK: usize = 256;
+
 /// The simulation box: bounds (cm) and which axes are periodic. A non-periodic axis only sets
 /// the cell grid; particles beyond it are clamped into the edge cells, particles far beyond it
 /// (more than [`Domain::ESCAPE_MARGIN`] box lengths) are reported as escaped.
@@ -45,18 +50,51 @@ impl Domain {
     /// Applies the minimum-image convention to a separation vector.
     #[inline(always)]
     pub fn min_image(period: &[f64; 3], d: &mut [f64; 3]) {
-        for k in 0..3 {
-            let l = period[k];
-            if l > 0.0 {
-                if d[k] > 0.5 * l {
-                    d[k] -= l;
-                } else if d[k] < -0.5 * l {
-                    d[k] += l;
-                }
+        let code = Self::image_code(period, d);
+        if code != NO_SHIFT {
+            let s = Self::image_shifts(period)[code as usize];
+            for k in 0..3 {
+                d[k] += s[k];
             }
         }
     }
+
+    /// The periodic image of a separation vector as a code: `9 (s_x + 1) + 3 (s_y + 1) +
+    /// (s_z + 1)`, the vector being shifted by `s_k` periods (`s_k` in -1, 0, 1);
+    /// [`NO_SHIFT`] for none.
+    #[inline(always)]
+    pub fn image_code(period: &[f64; 3], d: &[f64; 3]) -> u8 {
+        let mut code = 0u8;
+        for k in 0..3 {
+            let l = period[k];
+            let s = if l > 0.0 && d[k] > 0.5 * l {
+                0
+            } else if l > 0.0 && d[k] < -0.5 * l {
+                2
+            } else {
+                1
+            };
+            code = 3 * code + s;
+        }
+        code
+    }
+
+    /// The shift vectors (cm) of the image codes of [`Self::image_code`]. Adding `-l` is
+    /// exactly subtracting `l`, so a shifted separation is bitwise the minimum image.
+    pub fn image_shifts(period: &[f64; 3]) -> [[f64; 3]; 27] {
+        std::array::from_fn(|code| {
+            let digits = [code / 9, (code / 3) % 3, code % 3];
+            std::array::from_fn(|k| match digits[k] {
+                0 => -period[k],
+                2 => period[k],
+                _ => 0.0,
+            })
+        })
+    }
 }
+
+/// The image code of an unshifted separation.
+pub const NO_SHIFT: u8 = 13;
 
 /// A Verlet neighbour list in compressed-row form, with the pair history beside it.
 #[derive(Debug, Clone, Default)]
@@ -65,13 +103,17 @@ pub struct NeighborList {
     pub offsets: Vec<usize>,
     /// Neighbour indices.
     pub neigh: Vec<u32>,
+    /// Periodic image of each entry ([`Domain::image_code`] of `x_i - x_j`), fixed from the
+    /// build: while no grain has moved skin / 2, a pair within reach cannot change image
+    /// (periods are at least twice the cutoff).
+    pub image: Vec<u8>,
     /// Tangential shear displacement of each entry seen from its owner (cm); empty when the
     /// contact law has no history.
     pub history: Vec<[f64; 3]>,
     /// Positions at the build, for the skin check.
     pub pos_at_build: Vec<[f64; 3]>,
-    /// Entries in which particle j is the second partner: `rev_entry[rev_offsets[j]..
-    /// rev_offsets[j + 1]]`, ascending.
+    /// Entries in which particle j is the second partner and the owner is in another
+    /// [`BLOCK`]: `rev_entry[rev_offsets[j]..rev_offsets[j + 1]]`, ascending.
     pub rev_offsets: Vec<usize>,
     /// Entry indices of the transpose.
     pub rev_entry: Vec<u32>,
@@ -81,8 +123,8 @@ pub struct NeighborList {
 
 /// Touching pairs of the previous list: offsets per old particle, (partner id, shear).
 type Carried = (Vec<usize>, Vec<(u64, [f64; 3])>);
-/// One chunk of a new list: entry counts per particle, neighbours, history.
-type ChunkList = (Vec<usize>, Vec<u32>, Vec<[f64; 3]>);
+/// One chunk of a new list: entry counts per particle, neighbours, images, history.
+type ChunkList = (Vec<usize>, Vec<u32>, Vec<u8>, Vec<[f64; 3]>);
 
 /// Per-axis cell layout.
 #[derive(Debug, Clone, Copy)]
@@ -161,6 +203,7 @@ impl NeighborList {
                 let j = new_index[self.neigh[e] as usize];
                 if j != u32::MAX {
                     out.neigh.push(j);
+                    out.image.push(self.image[e]);
                     if !self.history.is_empty() {
                         out.history.push(self.history[e]);
                     }
@@ -278,6 +321,7 @@ impl NeighborList {
         let pos = &p.pos;
         let radius = &p.radius;
         let ids = &p.id;
+        let shifts = Domain::image_shifts(&period);
         let chunk = 256;
         let parts: Vec<ChunkList> = (0..n.div_ceil(chunk))
             .into_par_iter()
@@ -285,6 +329,7 @@ impl NeighborList {
                 let range = b * chunk..((b + 1) * chunk).min(n);
                 let mut counts = Vec::with_capacity(range.len());
                 let mut neigh = Vec::new();
+                let mut image = Vec::new();
                 let mut hist = Vec::new();
                 for i in range {
                     let before = neigh.len();
@@ -303,10 +348,17 @@ impl NeighborList {
                                     }
                                     let mut d =
                                         [xi[0] - pos[j][0], xi[1] - pos[j][1], xi[2] - pos[j][2]];
-                                    Domain::min_image(&period, &mut d);
+                                    let code = Domain::image_code(&period, &d);
+                                    if code != NO_SHIFT {
+                                        let s = shifts[code as usize];
+                                        for k in 0..3 {
+                                            d[k] += s[k];
+                                        }
+                                    }
                                     let cut = ri + radius[j] + skin;
                                     if d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < cut * cut {
                                         neigh.push(j as u32);
+                                        image.push(code);
                                     }
                                 }
                             }
@@ -326,37 +378,49 @@ impl NeighborList {
                     }
                     counts.push(neigh.len() - before);
                 }
-                (counts, neigh, hist)
+                (counts, neigh, image, hist)
             })
             .collect();
         let total: usize = parts.iter().map(|p| p.1.len()).sum();
         let mut offsets = Vec::with_capacity(n + 1);
         let mut neigh = Vec::with_capacity(total);
+        let mut image = Vec::with_capacity(total);
         let mut history = Vec::with_capacity(if with_history { total } else { 0 });
         offsets.push(0);
-        for (counts, nb, h) in parts {
+        for (counts, nb, im, h) in parts {
             for c in counts {
                 offsets.push(offsets.last().copied().unwrap_or(0) + c);
             }
             neigh.extend_from_slice(&nb);
+            image.extend_from_slice(&im);
             history.extend_from_slice(&h);
         }
+        // Only cross-block entries are transposed (see [`BLOCK`]).
+        let mut owners = Vec::with_capacity(neigh.len());
+        for i in 0..n {
+            owners.extend(std::iter::repeat_n(i, offsets[i + 1] - offsets[i]));
+        }
         let mut rev_offsets = vec![0usize; n + 1];
-        for &j in &neigh {
-            rev_offsets[j as usize + 1] += 1;
+        for (k, &j) in neigh.iter().enumerate() {
+            if (j as usize) / BLOCK != owners[k] / BLOCK {
+                rev_offsets[j as usize + 1] += 1;
+            }
         }
         for j in 0..n {
             rev_offsets[j + 1] += rev_offsets[j];
         }
         let mut fill = rev_offsets.clone();
-        let mut rev_entry = vec![0u32; neigh.len()];
+        let mut rev_entry = vec![0u32; rev_offsets[n]];
         for (k, &j) in neigh.iter().enumerate() {
-            rev_entry[fill[j as usize]] = k as u32;
-            fill[j as usize] += 1;
+            if (j as usize) / BLOCK != owners[k] / BLOCK {
+                rev_entry[fill[j as usize]] = k as u32;
+                fill[j as usize] += 1;
+            }
         }
         Ok(Self {
             offsets,
             neigh,
+            image,
             history,
             pos_at_build: p.pos.clone(),
             skin,
