@@ -42,6 +42,10 @@ pub struct BenchReaderArgs {
     /// the end).
     #[arg(long)]
     pub dir: Option<PathBuf>,
+    /// Keep the generated dumps (their paths are printed) instead of removing them, e.g. to
+    /// profile the reader on them with `hopper-fit inspect`.
+    #[arg(long)]
+    pub keep: bool,
     /// Timed repetitions of each Rust read (the best and the median are reported).
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
@@ -315,14 +319,15 @@ struct Ratio {
     speedup_cpu: Option<f64>,
 }
 
-/// A scratch directory removed when dropped (also when the benchmark fails part way).
-struct ScratchDir(PathBuf);
+/// A scratch directory removed when dropped (also when the benchmark fails part way), unless
+/// `keep` is set.
+struct ScratchDir(PathBuf, bool);
 
 impl ScratchDir {
-    fn create(base: &Path) -> Result<Self> {
+    fn create(base: &Path, keep: bool) -> Result<Self> {
         let dir = base.join(format!("hopper-fit-bench-reader-{}", std::process::id()));
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        Ok(ScratchDir(dir))
+        Ok(ScratchDir(dir, keep))
     }
     fn path(&self) -> &Path {
         &self.0
@@ -331,6 +336,10 @@ impl ScratchDir {
 
 impl Drop for ScratchDir {
     fn drop(&mut self) {
+        if self.1 {
+            eprintln!("kept the generated dumps in {}", self.0.display());
+            return;
+        }
         let _ = std::fs::remove_dir_all(&self.0);
     }
 }
@@ -338,7 +347,7 @@ impl Drop for ScratchDir {
 /// Runs the benchmark.
 pub fn run(a: BenchReaderArgs) -> Result<()> {
     let base = a.dir.clone().unwrap_or_else(std::env::temp_dir);
-    let tmp = ScratchDir::create(&base)?;
+    let tmp = ScratchDir::create(&base, a.keep)?;
     let bytes = (a.size_mb * 1e6) as u64;
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let changing = tmp.path().join("wedge_changing.dump");

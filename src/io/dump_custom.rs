@@ -4,7 +4,9 @@
 //! triple, taken by preference from `x y z`, then unwrapped `xu yu zu`, then scaled `xs ys zs`,
 //! then `xsu ysu zsu` (scaled ones are unscaled with the frame's box, triclinic included).
 //! Optional: `type`, `radius` (or `diameter`, halved), `mass`, `vx vy vz`. Every other column
-//! (including unused position variants) goes to `extra` under its LAMMPS name.
+//! (including unused position variants) goes to `extra` under its LAMMPS name, unless
+//! [`DumpCustomReader::only_columns`] leaves it out (then it is checked to be on the line, not
+//! parsed).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -51,14 +53,46 @@ struct AtomLayout {
 }
 
 impl AtomLayout {
-    fn new(names: &[String], file: &Path, line: u64) -> Result<Self, ReadError> {
+    /// `only`: the columns to parse besides `id` and the position triple (all when `None`);
+    /// the others become `Kind::Skip`.
+    fn new(
+        names: &[String],
+        only: Option<&[String]>,
+        file: &Path,
+        line: u64,
+    ) -> Result<Self, ReadError> {
+        let found = || names.join(" ");
+        let position_set = POSITION_SETS
+            .iter()
+            .map(|(_, set)| set)
+            .find(|set| set.iter().all(|c| names.iter().any(|n| n == c)));
+        if let Some(only) = only {
+            if let Some(missing) = only.iter().find(|c| !names.contains(c)) {
+                return Err(ReadError::format(
+                    file,
+                    line,
+                    format!(
+                        "expected a column `{missing}` in `ITEM: ATOMS` (asked for with \
+                         `only_columns`), found `{}`",
+                        found()
+                    ),
+                ));
+            }
+        }
+        let wanted = |name: &str| {
+            only.is_none_or(|o| o.iter().any(|c| c == name))
+                || name == "id"
+                || position_set.is_some_and(|set| set.contains(&name))
+        };
         let mut kinds = Vec::with_capacity(names.len());
         let (mut nint, mut nfloat) = (0, 0);
         let mut id = None;
         let mut atom_type = None;
         let mut float_of = std::collections::HashMap::new();
         for name in names {
-            if name == "id" || name == "type" {
+            if !wanted(name) {
+                kinds.push(Kind::Skip);
+            } else if name == "id" || name == "type" {
                 if name == "id" {
                     id = Some(nint);
                 } else {
@@ -72,7 +106,6 @@ impl AtomLayout {
                 nfloat += 1;
             }
         }
-        let found = || names.join(" ");
         let id = id.ok_or_else(|| {
             ReadError::format(
                 file,
@@ -125,8 +158,10 @@ impl AtomLayout {
         }
         let extra = names
             .iter()
-            .filter(|n| *n != "id" && *n != "type" && !used.contains(n.as_str()))
-            .map(|n| (n.clone(), float_of[n.as_str()]))
+            .filter_map(|n| {
+                let k = *float_of.get(n.as_str())?;
+                (!used.contains(n.as_str())).then(|| (n.clone(), k))
+            })
             .collect();
         Ok(AtomLayout {
             kinds,
@@ -153,11 +188,11 @@ fn unscale(b: &SimBox, s: [f64; 3]) -> [f64; 3] {
     ]
 }
 
-/// Parses one raw frame into a [`ParticleFrame`].
-fn parse_frame(raw: RawFrame) -> Result<ParticleFrame, ReadError> {
+/// Parses one raw frame into a [`ParticleFrame`]; `only` as in [`AtomLayout::new`].
+fn parse_frame(raw: RawFrame, only: Option<&[String]>) -> Result<ParticleFrame, ReadError> {
     check_count(&raw, "atom")?;
     let h = &raw.header;
-    let layout = AtomLayout::new(&h.columns, &raw.file, h.columns_line)?;
+    let layout = AtomLayout::new(&h.columns, only, &raw.file, h.columns_line)?;
     let parsed = parse_rows(&raw.file, &raw.block, &layout.kinds, &h.columns);
     let mut parsed = if raw.block.unterminated {
         parsed.map_err(ReadError::into_truncation)?
@@ -245,6 +280,7 @@ fn parse_frame(raw: RawFrame) -> Result<ParticleFrame, ReadError> {
 pub struct DumpCustomReader {
     state: FrameState<ParticleFrame>,
     threads: usize,
+    only: Option<Arc<[String]>>,
     files: Vec<PathBuf>,
     units: Option<String>,
     columns: Vec<String>,
@@ -274,6 +310,7 @@ impl DumpCustomReader {
                 Section::Atoms,
             )),
             threads: 1,
+            only: None,
             files: vec![PathBuf::from(name)],
             units: None,
             columns: Vec::new(),
@@ -285,6 +322,7 @@ impl DumpCustomReader {
         DumpCustomReader {
             state: FrameState::Ready(Splitter::new(inputs, Section::Atoms)),
             threads: 1,
+            only: None,
             files,
             units: first.units,
             columns: first.columns,
@@ -300,6 +338,17 @@ impl DumpCustomReader {
         } else {
             threads
         };
+        self
+    }
+
+    /// Parses only these columns (LAMMPS names) besides `id` and the position triple, which are
+    /// always read: for a consumer that needs a few columns of a wide dump (each skipped field
+    /// costs a scan to the next blank instead of a number parse). Every column of the file must
+    /// still be on every line, so a short or long line is still an error, but a skipped field's
+    /// text is not checked to be a number. A name the file does not have is an error naming the
+    /// `ITEM: ATOMS` line. Takes effect if set before the first frame is read.
+    pub fn only_columns<S: AsRef<str>>(mut self, names: &[S]) -> Self {
+        self.only = Some(names.iter().map(|n| n.as_ref().to_string()).collect());
         self
     }
 
@@ -323,6 +372,54 @@ impl Iterator for DumpCustomReader {
     type Item = Result<ParticleFrame, ReadError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        self.state.next_frame(self.threads, parse_frame)
+        let only = self.only.clone();
+        self.state
+            .next_frame(self.threads, move |raw| parse_frame(raw, only.as_deref()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DUMP: &str = "ITEM: TIMESTEP\n5\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n\
+                        0 1\n0 1\n0 1\nITEM: ATOMS id type x y z vx vy vz c_s[1] fx\n\
+                        1 1 0.1 0.2 0.3 1 2 3 -4.5 7\n2 2 0.4 0.5 0.6 4 5 6 8e-3 not_a_number\n";
+
+    fn read(text: &str, only: &[&str]) -> Vec<Result<ParticleFrame, ReadError>> {
+        let bytes = text.as_bytes().to_vec();
+        DumpCustomReader::from_reader(std::io::Cursor::new(bytes), "t.dump")
+            .only_columns(only)
+            .collect()
+    }
+
+    #[test]
+    fn only_columns_parses_the_asked_columns_and_skips_the_rest() {
+        let frames = read(DUMP, &["vx", "vy", "vz", "c_s[1]"]);
+        let f = frames[0].as_ref().unwrap();
+        assert_eq!(f.id, vec![1, 2]);
+        assert_eq!(f.pos, vec![[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]]);
+        assert_eq!(f.vel, Some(vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]));
+        assert_eq!(f.atom_type, None);
+        assert_eq!(f.extra.keys().collect::<Vec<_>>(), ["c_s[1]"]);
+        assert_eq!(f.extra["c_s[1]"], vec![-4.5, 8e-3]);
+        // All columns: the non-numeric `fx` is an error naming the line.
+        let e = read(DUMP, &["vx", "vy", "vz", "c_s[1]", "fx"])
+            .remove(0)
+            .unwrap_err();
+        assert!(e.to_string().starts_with("t.dump:11: column `fx`"), "{e}");
+    }
+
+    #[test]
+    fn only_columns_still_checks_every_line_and_name() {
+        let short = DUMP.replace("not_a_number\n", "\n");
+        let e = read(&short, &["vx"]).remove(0).unwrap_err();
+        assert_eq!(e.to_string(), "t.dump:11: expected 10 columns, found 9");
+        let e = read(DUMP, &["omegax"]).remove(0).unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("t.dump:9: expected a column `omegax` in `ITEM: ATOMS`"),
+            "{e}"
+        );
     }
 }

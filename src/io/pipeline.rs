@@ -172,23 +172,30 @@ pub(crate) enum FrameState<T> {
 
 impl<T: Send + 'static> FrameState<T> {
     /// The next parsed frame; the stream ends after the first error.
-    pub(crate) fn next_frame(
-        &mut self,
-        threads: usize,
-        parse: fn(super::source::RawFrame) -> Result<T, ReadError>,
-    ) -> Option<Result<T, ReadError>> {
-        if threads > 1 && matches!(self, FrameState::Ready(_)) {
-            if let FrameState::Ready(splitter) = std::mem::replace(self, FrameState::Done) {
-                match ordered(splitter, threads, parse) {
-                    Ok(o) => *self = FrameState::Parallel(o),
-                    Err(e) => return Some(Err(e)),
-                }
-            }
-        }
-        let item = match self {
+    pub(crate) fn next_frame<F>(&mut self, threads: usize, parse: F) -> Option<Result<T, ReadError>>
+    where
+        F: Fn(super::source::RawFrame) -> Result<T, ReadError> + Send + Sync + 'static,
+    {
+        let item = match std::mem::replace(self, FrameState::Done) {
             FrameState::Done => return None,
-            FrameState::Parallel(o) => o.next(),
-            FrameState::Ready(splitter) => splitter.next().map(|r| r.and_then(parse)),
+            FrameState::Ready(splitter) if threads > 1 => match ordered(splitter, threads, parse) {
+                Ok(mut o) => {
+                    let item = o.next();
+                    *self = FrameState::Parallel(o);
+                    item
+                }
+                Err(e) => Some(Err(e)),
+            },
+            FrameState::Ready(mut splitter) => {
+                let item = splitter.next().map(|r| r.and_then(parse));
+                *self = FrameState::Ready(splitter);
+                item
+            }
+            FrameState::Parallel(mut o) => {
+                let item = o.next();
+                *self = FrameState::Parallel(o);
+                item
+            }
         };
         if !matches!(item, Some(Ok(_))) {
             *self = FrameState::Done;

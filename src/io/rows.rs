@@ -17,82 +17,67 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
+/// Appends the decimal digits at `b[i..]` to the mantissa `m`; returns it and the index after
+/// the digits. Wrapping arithmetic: the caller rejects runs too long for a u64 by their length.
+#[inline(always)]
+fn digit_run(b: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
+    while let Some(&d) = b.get(i) {
+        let d = d.wrapping_sub(b'0');
+        if d > 9 {
+            break;
+        }
+        m = m.wrapping_mul(10).wrapping_add(u64::from(d));
+        i = i.wrapping_add(1);
+    }
+    (m, i)
+}
+
 /// Clinger's fast path for the plain decimals LAMMPS prints (`-1.23456e-05`, `0.5`, `42`):
 /// with at most 19 digits, a mantissa below 2^53 and a decimal exponent within +-22, the value
 /// is one correctly rounded multiplication or division of two exact f64s, hence exact to the
 /// last bit. Anything else (more digits, larger exponents, nan, inf) returns `None` and goes to
 /// `fast-float2`. The fast path skips that crate's generic set-up, which dominates for the
-/// short numbers of a dump.
+/// short numbers of a dump. The sign is read without a branch: dump columns mix signs at
+/// random, so a branch on it would mispredict about every other field.
 #[inline]
 fn parse_plain(b: &[u8]) -> Option<(f64, usize)> {
-    let len = b.len();
-    let mut i = 0;
-    let neg = match b.first() {
-        Some(b'-') => {
-            i = 1;
-            true
-        }
-        Some(b'+') => {
-            i = 1;
-            false
-        }
-        _ => false,
-    };
-    let mut m: u64 = 0;
-    let mut digits = 0u32;
-    while i < len && b[i].is_ascii_digit() {
-        m = m.wrapping_mul(10).wrapping_add(u64::from(b[i] - b'0'));
-        digits += 1;
-        i += 1;
-    }
+    let first = b.first().copied().unwrap_or(0);
+    let neg = first == b'-';
+    let start = usize::from(neg | (first == b'+'));
+    let (mut m, mut i) = digit_run(b, start, 0);
+    let mut digits = i.wrapping_sub(start);
     let mut e: i32 = 0;
-    if i < len && b[i] == b'.' {
-        i += 1;
-        let frac = i;
-        while i < len && b[i].is_ascii_digit() {
-            m = m.wrapping_mul(10).wrapping_add(u64::from(b[i] - b'0'));
-            i += 1;
-        }
-        digits += (i - frac) as u32;
-        e = -((i - frac) as i32);
+    if b.get(i) == Some(&b'.') {
+        let frac = i.wrapping_add(1);
+        let (m2, j) = digit_run(b, frac, m);
+        let n = j.wrapping_sub(frac);
+        m = m2;
+        i = j;
+        digits = digits.wrapping_add(n);
+        e = (n as i32).wrapping_neg();
     }
-    if digits == 0 || digits > 19 {
+    // No digits at all, or too many for the u64 mantissa to be exact.
+    if digits.wrapping_sub(1) >= 19 {
         return None;
     }
-    if i < len && (b[i] | 0x20) == b'e' {
+    if b.get(i).is_some_and(|&x| (x | 0x20) == b'e') {
         i += 1;
-        let eneg = match b.get(i) {
-            Some(b'-') => {
-                i += 1;
-                true
-            }
-            Some(b'+') => {
-                i += 1;
-                false
-            }
-            _ => false,
-        };
-        let start = i;
-        let mut x: i32 = 0;
-        while i < len && b[i].is_ascii_digit() && i - start < 4 {
-            x = x * 10 + i32::from(b[i] - b'0');
-            i += 1;
-        }
-        if i == start || (i < len && b[i].is_ascii_digit()) {
+        let eneg = b.get(i) == Some(&b'-');
+        i += usize::from(eneg || b.get(i) == Some(&b'+'));
+        let (x, j) = digit_run(b, i, 0);
+        if j == i || j - i > 4 {
             return None;
         }
-        e += if eneg { -x } else { x };
+        i = j;
+        let x = x as i32;
+        e = e.wrapping_add(if eneg { x.wrapping_neg() } else { x });
     }
     if m > 1 << 53 {
         return None;
     }
+    let scale = *POW10.get(e.unsigned_abs() as usize)?;
     let v = m as f64;
-    let v = match e {
-        0 => v,
-        1..=22 => v * POW10[e as usize],
-        -22..=-1 => v / POW10[(-e) as usize],
-        _ => return None,
-    };
+    let v = if e < 0 { v / scale } else { v * scale };
     Some((if neg { -v } else { v }, i))
 }
 
@@ -109,6 +94,9 @@ pub(crate) enum Kind {
     Int(usize),
     /// A finite float, into the `floats` vector with this index.
     Float(usize),
+    /// A column the caller does not want: it must be present on the line (the column count is
+    /// checked as for any other), but its text is not parsed.
+    Skip,
 }
 
 /// Parsed columns of a block.
@@ -118,26 +106,38 @@ pub(crate) struct Parsed {
     pub floats: Vec<Vec<f64>>,
 }
 
-#[inline]
-fn is_blank(b: u8) -> bool {
-    b == b' ' || b == b'\t'
+/// Field separators inside a line (the newline is the line's end).
+#[inline(always)]
+fn is_sep(b: u8) -> bool {
+    b == b' ' || b == b'\t' || b == b'\r'
 }
 
+/// Length of the field at the start of `s` (up to the first space, tab or CR, or the end),
+/// eight bytes at a time: a skipped column costs a few operations per eight bytes.
 #[inline]
-fn is_end(b: u8) -> bool {
-    b == b' ' || b == b'\t' || b == b'\n' || b == b'\r'
-}
-
-fn token_at(bytes: &[u8], p: usize) -> &[u8] {
-    let end = bytes[p..]
+fn field_len(s: &[u8]) -> usize {
+    let mut k = 0;
+    while let Some(w) = s.get(k..k + 8) {
+        let w = u64::from_le_bytes(w.try_into().unwrap_or_default());
+        // High bit set in each byte below 0x21, exact up to and including the first such byte
+        // (a borrow only runs past it); bytes >= 0x80 are left out by `!w`.
+        let low = w.wrapping_sub(0x2121_2121_2121_2121) & !w & 0x8080_8080_8080_8080;
+        if low != 0 {
+            k += (low.trailing_zeros() / 8) as usize;
+            break;
+        }
+        k += 8;
+    }
+    // Byte by byte from there: the tail shorter than eight bytes, or a control character
+    // other than a separator inside the field.
+    k + s[k..]
         .iter()
-        .position(|&b| is_end(b))
-        .map_or(bytes.len(), |k| p + k);
-    &bytes[p..end]
+        .position(|&x| is_sep(x))
+        .unwrap_or(s.len() - k)
 }
 
 /// Parses `block` (its `lines` rows) with one `Kind` per column; `names` are the column names
-/// for messages.
+/// for messages. Each line is cut at its newline first, so the field loop never looks past it.
 pub(crate) fn parse_rows(
     file: &Path,
     block: &Block,
@@ -145,92 +145,91 @@ pub(crate) fn parse_rows(
     names: &[String],
 ) -> Result<Parsed, ReadError> {
     let nint = kinds.iter().filter(|k| matches!(k, Kind::Int(_))).count();
-    let nfloat = kinds.len() - nint;
+    let nfloat = kinds.iter().filter(|k| matches!(k, Kind::Float(_))).count();
     let rows = block.lines as usize;
     let mut out = Parsed {
         ints: (0..nint).map(|_| Vec::with_capacity(rows)).collect(),
         floats: (0..nfloat).map(|_| Vec::with_capacity(rows)).collect(),
     };
-    let b = block.bytes.as_slice();
-    let len = b.len();
     let ncol = kinds.len();
-    let mut p = 0usize;
+    let mut rest = block.bytes.as_slice();
     for row in 0..rows {
-        let line = block.first_line + row as u64;
-        for (c, kind) in kinds.iter().enumerate() {
-            while p < len && is_blank(b[p]) {
-                p += 1;
+        let line_no = block.first_line + row as u64;
+        let full = match memchr::memchr(b'\n', rest) {
+            Some(k) => {
+                let (l, r) = rest.split_at(k);
+                rest = &r[1..];
+                l
             }
-            if p >= len || b[p] == b'\n' || b[p] == b'\r' {
+            None => std::mem::take(&mut rest),
+        };
+        let mut s = full;
+        for (c, kind) in kinds.iter().enumerate() {
+            let blanks = s
+                .iter()
+                .position(|&x| x != b' ' && x != b'\t')
+                .unwrap_or(s.len());
+            s = &s[blanks..];
+            if matches!(s.first(), None | Some(b'\r')) {
                 return Err(ReadError::format(
                     file,
-                    line,
+                    line_no,
                     format!("expected {ncol} columns, found {c}"),
                 ));
             }
-            let ok = match *kind {
-                Kind::Float(i) => match parse_float(&b[p..]) {
-                    Some((v, k)) if p + k == len || is_end(b[p + k]) => {
+            let used = match *kind {
+                Kind::Float(i) => match parse_float(s) {
+                    Some((v, k)) if s.get(k).is_none_or(|&x| is_sep(x)) => {
                         if !v.is_finite() {
                             return Err(ReadError::format(
                                 file,
-                                line,
+                                line_no,
                                 format!(
                                     "column `{}`: expected a finite number, found `{}` \
                                      (nan and inf are refused: they mean the run had blown up)",
                                     names[c],
-                                    excerpt(token_at(b, p))
+                                    excerpt(&s[..field_len(s)])
                                 ),
                             ));
                         }
                         out.floats[i].push(v);
-                        p += k;
-                        true
+                        Some(k)
                     }
-                    _ => false,
+                    _ => None,
                 },
-                Kind::Int(i) => match atoi_simd::parse_prefix_pos::<u64, false>(&b[p..]) {
-                    Ok((v, k)) if p + k == len || is_end(b[p + k]) => {
+                Kind::Int(i) => match atoi_simd::parse_prefix_pos::<u64, false>(s) {
+                    Ok((v, k)) if s.get(k).is_none_or(|&x| is_sep(x)) => {
                         out.ints[i].push(v);
-                        p += k;
-                        true
+                        Some(k)
                     }
-                    _ => false,
+                    _ => None,
                 },
+                Kind::Skip => Some(field_len(s)),
             };
-            if !ok {
+            let Some(used) = used else {
                 let what = match kind {
-                    Kind::Float(_) => "a number",
                     Kind::Int(_) => "a non-negative integer",
+                    _ => "a number",
                 };
                 return Err(ReadError::format(
                     file,
-                    line,
+                    line_no,
                     format!(
                         "column `{}`: expected {what}, found `{}`",
                         names[c],
-                        excerpt(token_at(b, p))
+                        excerpt(&s[..field_len(s)])
                     ),
                 ));
-            }
+            };
+            s = &s[used..];
         }
-        while p < len && (is_blank(b[p]) || b[p] == b'\r') {
-            p += 1;
-        }
-        if p < len {
-            if b[p] != b'\n' {
-                let rest_end = memchr::memchr(b'\n', &b[p..]).map_or(len, |k| p + k);
-                let extra = b[p..rest_end]
-                    .split(|&x| is_end(x))
-                    .filter(|t| !t.is_empty())
-                    .count();
-                return Err(ReadError::format(
-                    file,
-                    line,
-                    format!("expected {ncol} columns, found {}", ncol + extra),
-                ));
-            }
-            p += 1;
+        if !s.iter().all(|&x| is_sep(x)) {
+            let extra = s.split(|&x| is_sep(x)).filter(|t| !t.is_empty()).count();
+            return Err(ReadError::format(
+                file,
+                line_no,
+                format!("expected {ncol} columns, found {}", ncol + extra),
+            ));
         }
     }
     Ok(out)
@@ -315,6 +314,53 @@ mod tests {
         assert_eq!(p.ints[0], vec![1, 22]);
         assert_eq!(p.floats[0], vec![0.5, 1e5]);
         assert_eq!(p.floats[1], vec![-2e-3, 7.0]);
+    }
+
+    #[test]
+    fn field_len_matches_a_byte_scan() {
+        let alphabet = b"0123456789.-e \t\r\x0bx\xc3\xa9\x80\x7f";
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for len in 0..40 {
+            for _ in 0..200 {
+                let s: Vec<u8> = (0..len)
+                    .map(|_| {
+                        state ^= state << 13;
+                        state ^= state >> 7;
+                        state ^= state << 17;
+                        alphabet[(state % alphabet.len() as u64) as usize]
+                    })
+                    .collect();
+                let want = s.iter().position(|&x| is_sep(x)).unwrap_or(s.len());
+                assert_eq!(field_len(&s), want, "{s:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn skipped_columns_must_exist_but_are_not_parsed() {
+        let kinds = [Kind::Int(0), Kind::Skip, Kind::Float(0)];
+        let f = Path::new("f.dump");
+        let p = parse_rows(
+            f,
+            &block("1 whatever_long_text 2.5\r\n2 x 3\n", 2),
+            &kinds,
+            &names(3),
+        )
+        .unwrap();
+        assert_eq!(p.ints[0], vec![1, 2]);
+        assert_eq!(p.floats[0], vec![2.5, 3.0]);
+        let e = parse_rows(f, &block("1 2 3\n4 5\n", 2), &kinds, &names(3)).unwrap_err();
+        assert_eq!(e.to_string(), "f.dump:11: expected 3 columns, found 2");
+        let e = parse_rows(
+            f,
+            &block("1 2\n", 1),
+            &[Kind::Int(0), Kind::Skip, Kind::Skip],
+            &names(3),
+        )
+        .unwrap_err();
+        assert_eq!(e.to_string(), "f.dump:10: expected 3 columns, found 2");
+        let e = parse_rows(f, &block("1 2 3 4\n", 1), &kinds, &names(3)).unwrap_err();
+        assert_eq!(e.to_string(), "f.dump:10: expected 3 columns, found 4");
     }
 
     #[test]
