@@ -60,6 +60,16 @@ pub(crate) struct Block {
     pub unterminated: bool,
 }
 
+/// Start of the first line of `lines` (after its first byte) that begins with `ITEM:`.
+/// Searches for the colon, which numeric data lines never hold, so the scan is one fast
+/// `memchr` pass over the data.
+fn find_item_line(lines: &[u8]) -> Option<usize> {
+    memchr::memchr_iter(b':', lines).find_map(|q| {
+        let start = q.checked_sub(4)?;
+        (start > 0 && lines[start - 1] == b'\n' && &lines[start..q] == b"ITEM").then_some(start)
+    })
+}
+
 /// Line source over a byte stream.
 pub(crate) struct ByteLines {
     src: Stream,
@@ -180,10 +190,14 @@ impl ByteLines {
     /// Takes up to `n` data lines in one block. Stops early at the end of the input or at a
     /// line that starts with `ITEM:` (a new section: the count in the header was too large),
     /// which is left for the next call.
+    ///
+    /// Works on whole buffers rather than line by line: one search for `\nITEM:` and one
+    /// newline count per buffer, so the cost per data line is a few bytes' worth of vector
+    /// work; only a block with more lines than asked for is walked line by line.
     pub(crate) fn take_lines(&mut self, n: u64) -> Result<Block, ReadError> {
         let first_line = self.line;
         let mut count = 0u64;
-        let mut rel = 0usize; // scan position relative to self.pos, always at a line start
+        let mut rel = 0usize; // bytes taken, relative to self.pos, always at a line start
         let mut stopped_at_item = false;
         let mut unterminated = false;
         while count < n {
@@ -192,24 +206,47 @@ impl ByteLines {
                 self.fill()?;
                 continue;
             }
-            if self.buf[start..self.len].starts_with(b"ITEM:") {
+            let avail = &self.buf[start..self.len];
+            if avail.starts_with(b"ITEM:") {
                 stopped_at_item = true;
                 break;
             }
-            match memchr::memchr(b'\n', &self.buf[start..self.len]) {
-                Some(k) => {
-                    rel += k + 1;
-                    count += 1;
-                }
-                None if self.eof => {
-                    if start < self.len {
-                        rel = self.len - self.pos;
+            let Some(last_nl) = memchr::memrchr(b'\n', avail) else {
+                if self.eof {
+                    if !avail.is_empty() {
+                        rel += avail.len();
                         count += 1;
                         unterminated = true;
                     }
                     break;
                 }
-                None => self.fill()?,
+                self.fill()?;
+                continue;
+            };
+            // Complete lines up to the first `ITEM:` line start, else to the last newline.
+            let (end, at_item) = match find_item_line(&avail[..=last_nl]) {
+                Some(q) => (q, true),
+                None => (last_nl + 1, false),
+            };
+            let lines = &avail[..end];
+            let here = memchr::memchr_iter(b'\n', lines).count() as u64;
+            if count + here > n {
+                // More lines than asked for: end after the n-th.
+                let k = memchr::memchr_iter(b'\n', lines)
+                    .nth((n - count - 1) as usize)
+                    .map_or(end, |k| k + 1);
+                rel += k;
+                count = n;
+                break;
+            }
+            rel += end;
+            count += here;
+            if at_item && count < n {
+                stopped_at_item = true;
+                break;
+            }
+            if !self.eof && count < n {
+                self.fill()?;
             }
         }
         let bytes = self.buf[self.pos..self.pos + rel].to_vec();
@@ -252,6 +289,73 @@ mod tests {
         let b = l.take_lines(5).unwrap();
         assert_eq!((b.lines, b.unterminated), (2, true));
         assert_eq!(b.first_line, 4);
+    }
+
+    /// Hands out at most `step` bytes per read, to cut lines at every possible place.
+    struct Trickle(Vec<u8>, usize, usize);
+
+    impl Read for Trickle {
+        fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+            let k = self.2.min(out.len()).min(self.0.len() - self.1);
+            out[..k].copy_from_slice(&self.0[self.1..self.1 + k]);
+            self.1 += k;
+            Ok(k)
+        }
+    }
+
+    #[test]
+    fn blocks_agree_with_a_line_by_line_reference_whatever_the_reads() {
+        let pieces: [&[u8]; 6] = [
+            b"1 2\n",
+            b"-3.5e-2 x:y\n",
+            b"ITEM: A\n",
+            b"\n",
+            b"ITEMS\n",
+            b"7",
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |m: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % m
+        };
+        for _ in 0..300 {
+            let text: Vec<u8> = (0..next(12))
+                .flat_map(|_| pieces[next(6) as usize].iter().copied())
+                .collect();
+            let n = next(8);
+            // Reference: whole lines, up to n, stopping before a line starting with `ITEM:`.
+            let lines: Vec<&[u8]> = text.split_inclusive(|&b| b == b'\n').collect();
+            let mut want = 0;
+            let mut bytes = 0;
+            let mut stopped = false;
+            for l in &lines {
+                if want == n {
+                    break;
+                }
+                if l.starts_with(b"ITEM:") {
+                    stopped = true;
+                    break;
+                }
+                want += 1;
+                bytes += l.len();
+            }
+            let step = 1 + next(9) as usize;
+            let mut src = ByteLines::new(
+                Box::new(Trickle(text.clone(), 0, step)),
+                Arc::from(Path::new("t")),
+            );
+            src.buf = vec![0; 16];
+            let b = src.take_lines(n).unwrap();
+            assert_eq!(
+                (b.lines, b.stopped_at_item),
+                (want, stopped),
+                "{text:?} n={n}"
+            );
+            assert_eq!(b.bytes, &text[..bytes], "{text:?} n={n}");
+            assert_eq!(b.unterminated, want > 0 && !text[..bytes].ends_with(b"\n"));
+        }
     }
 
     #[test]
