@@ -6,6 +6,11 @@
 //! discharge, then restarts, until the file reaches `--size-mb`. Floats carry 6 significant
 //! digits, as LAMMPS's default `%g` dump format prints them. For MDAnalysis, which refuses a
 //! changing atom count, a second file of the same size with 4173 atoms in every frame is made.
+//!
+//! hopper-fit is timed twice per thread count: parsing all 16 columns (what OVITO does, and
+//! what the analysis needs), and parsing only the 7 that MDAnalysis parses (`id x y z vx vy
+//! vz`) with the other 9 skipped ([`DumpCustomReader::only_columns`]: still counted on every
+//! line, not parsed). The rows say which.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -51,11 +56,17 @@ pub struct BenchReaderArgs {
     pub repeat: usize,
 }
 
+/// The columns MDAnalysis's LAMMPS DumpReader parses from this dump (it splits every line but
+/// converts only ids, positions and velocities).
+const MDANALYSIS_COLUMNS: [&str; 6] = ["x", "y", "z", "vx", "vy", "vz"];
+
 /// One timed reader on one file.
 #[derive(Debug, Clone, Serialize)]
 pub struct ReaderResult {
     /// Reader name.
     pub reader: String,
+    /// Columns the reader parses into numbers (`None`: all of them).
+    pub columns_parsed: Option<String>,
     /// `changing` (atom count changes between frames) or `constant`.
     pub file: String,
     /// File size (bytes).
@@ -183,6 +194,7 @@ fn cpu_seconds() -> Option<f64> {
 fn time_rust(
     path: &Path,
     threads: usize,
+    only: Option<&[&str]>,
     repeat: usize,
     expect: (u64, u64),
 ) -> Result<(Vec<f64>, Option<f64>)> {
@@ -192,7 +204,11 @@ fn time_rust(
         let c0 = cpu_seconds();
         let t0 = Instant::now();
         let (mut frames, mut atoms) = (0u64, 0u64);
-        for f in DumpCustomReader::open(path)?.threads(threads) {
+        let mut reader = DumpCustomReader::open(path)?.threads(threads);
+        if let Some(only) = only {
+            reader = reader.only_columns(only);
+        }
+        for f in reader {
             let f = f?;
             frames += 1;
             atoms += f.len() as u64;
@@ -216,6 +232,7 @@ fn time_rust(
 
 fn rust_result(
     name: String,
+    columns_parsed: Option<String>,
     file: &str,
     bytes: u64,
     frames: u64,
@@ -226,6 +243,7 @@ fn rust_result(
         cpu_seconds: *cpu,
         mb_per_cpu_s: cpu.filter(|&c| c > 0.0).map(|c| bytes as f64 / 1e6 / c),
         reader: name,
+        columns_parsed,
         file: file.into(),
         bytes,
         seconds: Some(best),
@@ -280,6 +298,7 @@ fn run_python(a: &BenchReaderArgs, changing: &Path, constant: &Path) -> Result<V
         let ok = r.error.is_none();
         rows.push(ReaderResult {
             reader: format!("{} {}", r.reader, r.version),
+            columns_parsed: (r.reader == "mdanalysis").then(|| "id x y z vx vy vz".to_string()),
             file: r.file,
             bytes: r.bytes,
             seconds: Some(r.seconds),
@@ -362,14 +381,27 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
         t0.elapsed().as_secs_f64()
     );
     let mut results = Vec::new();
-    let mut configs = vec![(1usize, "hopper-fit 1 thread".to_string())];
-    if cores > 1 {
-        configs.push((cores, format!("hopper-fit {cores} threads")));
+    let mut configs = Vec::new();
+    let subset = format!("id {}", MDANALYSIS_COLUMNS.join(" "));
+    for only in [None, Some(&MDANALYSIS_COLUMNS[..])] {
+        for threads in [1, cores] {
+            if threads == 1 || cores > 1 {
+                let mut name = format!(
+                    "hopper-fit {threads} thread{}",
+                    if threads > 1 { "s" } else { "" }
+                );
+                if only.is_some() {
+                    name.push_str(", 7 cols");
+                }
+                configs.push((threads, only, name));
+            }
+        }
     }
-    for (threads, name) in &configs {
-        let times = time_rust(&changing, *threads, a.repeat, (frames_c, atoms_c))?;
+    for (threads, only, name) in &configs {
+        let times = time_rust(&changing, *threads, *only, a.repeat, (frames_c, atoms_c))?;
         results.push(rust_result(
             name.clone(),
+            only.map(|_| subset.clone()),
             "changing",
             size_c,
             frames_c,
@@ -387,9 +419,16 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
             constant.display(),
             size as f64 / 1e6
         );
-        for (threads, name) in &configs {
-            let times = time_rust(&constant, *threads, a.repeat, (frames, atoms))?;
-            results.push(rust_result(name.clone(), "constant", size, frames, &times));
+        for (threads, only, name) in &configs {
+            let times = time_rust(&constant, *threads, *only, a.repeat, (frames, atoms))?;
+            results.push(rust_result(
+                name.clone(),
+                only.map(|_| subset.clone()),
+                "constant",
+                size,
+                frames,
+                &times,
+            ));
         }
         eprintln!("running {} ...", a.python_script.display());
         results.extend(run_python(&a, &changing, &constant)?);
@@ -437,12 +476,17 @@ fn print_table(r: &Report) {
         r.cores
     );
     println!(
-        "{:<28} {:<9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>9}",
+        "hopper-fit parses all 16 columns except in the `7 cols` rows, which parse only \
+         id x y z vx vy vz (the columns MDAnalysis parses) and skip the other 9 (still counted \
+         on every line); OVITO parses all 16"
+    );
+    println!(
+        "{:<30} {:<9} {:>7} {:>8} {:>8} {:>8} {:>9} {:>9}",
         "reader", "file", "MB", "s", "s median", "MB/s", "frames/s", "MB/cpu-s"
     );
     for x in &r.results {
         println!(
-            "{:<28} {:<9} {:>7.1} {:>8} {:>8} {:>8} {:>9} {:>9}",
+            "{:<30} {:<9} {:>7.1} {:>8} {:>8} {:>8} {:>9} {:>9}",
             x.reader,
             x.file,
             x.bytes as f64 / 1e6,
@@ -460,7 +504,7 @@ fn print_table(r: &Report) {
         println!("speed-ups (same file; wall-clock MB/s ratio, and per CPU-second):");
         for q in &r.ratios {
             println!(
-                "  {:<28} / {:<24} ({:<8}) = {:>6.1}x wall, {}x cpu",
+                "  {:<30} / {:<18} ({:<8}) = {:>6.1}x wall, {}x cpu",
                 q.rust,
                 q.other,
                 q.file,
