@@ -42,14 +42,17 @@ pub(crate) fn open_stream(path: &Path) -> Result<Stream, ReadError> {
 
 /// Largest header line accepted; a longer one means the file is not what it claims to be.
 const MAX_HEADER_LINE: usize = 1 << 20;
-/// Initial buffer size; it grows to hold the largest frame.
+/// Initial buffer size and smallest read; the buffer grows to hold the largest frame.
 const INITIAL_BUFFER: usize = 1 << 20;
 
 /// A run of consecutive data lines taken in one piece.
 #[derive(Debug, Default)]
 pub(crate) struct Block {
-    /// The bytes of the lines, newlines included.
+    /// The bytes of the lines, newlines included, from `start` on.
     pub bytes: Vec<u8>,
+    /// Where the lines begin in `bytes` (a block handed over with its read buffer keeps the
+    /// header bytes before it).
+    pub start: usize,
     /// Number of lines in `bytes` (the last one may lack its newline, see `unterminated`).
     pub lines: u64,
     /// Line number of the first line (1-based).
@@ -70,14 +73,26 @@ fn find_item_line(lines: &[u8]) -> Option<usize> {
     })
 }
 
+impl Block {
+    /// The bytes of the lines.
+    pub(crate) fn data(&self) -> &[u8] {
+        &self.bytes[self.start..]
+    }
+}
+
 /// Line source over a byte stream.
 pub(crate) struct ByteLines {
     src: Stream,
     /// The file the stream comes from, for error messages.
     pub file: Arc<Path>,
+    /// Read but not yet handed out from `pos` to its end; its spare capacity is where reads
+    /// land (no zero-filling).
     buf: Vec<u8>,
+    /// Smallest read.
+    chunk: usize,
+    /// A read error met after some bytes had arrived, reported at the next read.
+    pending: Option<std::io::Error>,
     pos: usize,
-    len: usize,
     eof: bool,
     /// 1-based number of the next line to be handed out.
     line: u64,
@@ -90,9 +105,10 @@ impl ByteLines {
         ByteLines {
             src,
             file,
-            buf: vec![0; INITIAL_BUFFER],
+            buf: Vec::with_capacity(INITIAL_BUFFER),
+            chunk: INITIAL_BUFFER,
+            pending: None,
             pos: 0,
-            len: 0,
             eof: false,
             line: 1,
             unterminated_line: None,
@@ -109,38 +125,40 @@ impl ByteLines {
         self.line
     }
 
-    /// Reads more input after what is buffered; sets `eof` when the stream is exhausted.
+    /// Reads more input after what is buffered (up to the buffer's capacity, which doubles
+    /// when less than a quarter of it is free); sets `eof` when the stream is exhausted.
     fn fill(&mut self) -> Result<(), ReadError> {
         if self.pos > 0 {
-            self.buf.copy_within(self.pos..self.len, 0);
-            self.len -= self.pos;
+            self.buf.drain(..self.pos);
             self.pos = 0;
         }
-        // Keep reads large: grow when less than a quarter of the buffer is free.
-        if self.buf.len() - self.len < self.buf.len() / 4 {
-            let grown = self.buf.len() * 2;
-            self.buf.resize(grown, 0);
+        // Large reads: at least `chunk`, and as much as is buffered already, so that a frame
+        // larger than the buffer is gathered in a few doublings.
+        let free = self.buf.capacity() - self.buf.len();
+        let want = if free < self.chunk {
+            self.chunk.max(self.buf.len())
+        } else {
+            free
+        };
+        let io_error = |source| ReadError::Io {
+            file: self.file.to_path_buf(),
+            line: self.line,
+            source,
+        };
+        if let Some(e) = self.pending.take() {
+            return Err(io_error(e));
         }
-        loop {
-            match self.src.read(&mut self.buf[self.len..]) {
-                Ok(0) => {
-                    self.eof = true;
-                    return Ok(());
-                }
-                Ok(k) => {
-                    self.len += k;
-                    return Ok(());
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(source) => {
-                    return Err(ReadError::Io {
-                        file: self.file.to_path_buf(),
-                        line: self.line,
-                        source,
-                    });
-                }
-            }
+        self.buf.reserve(want);
+        let before = self.buf.len();
+        match (&mut self.src).take(want as u64).read_to_end(&mut self.buf) {
+            // `read_to_end` on `take` stops early only at the end of the stream.
+            Ok(got) if got < want => self.eof = true,
+            Ok(_) => {}
+            // What was read before the error (a cut gzip stream, say) is handed out first.
+            Err(e) if self.buf.len() > before => self.pending = Some(e),
+            Err(e) => return Err(io_error(e)),
         }
+        Ok(())
     }
 
     /// The next line as text without its line ending, with its line number; `None` at the end
@@ -148,7 +166,7 @@ impl ByteLines {
     pub(crate) fn next_line(&mut self) -> Result<Option<(u64, String)>, ReadError> {
         let mut scanned = 0;
         loop {
-            let avail = &self.buf[self.pos + scanned..self.len];
+            let avail = &self.buf[self.pos + scanned..self.buf.len()];
             if let Some(k) = memchr::memchr(b'\n', avail) {
                 let end = self.pos + scanned + k;
                 let text = String::from_utf8_lossy(&self.buf[self.pos..end])
@@ -159,7 +177,7 @@ impl ByteLines {
                 self.line += 1;
                 return Ok(Some((n, text)));
             }
-            scanned = self.len - self.pos;
+            scanned = self.buf.len() - self.pos;
             if scanned > MAX_HEADER_LINE {
                 return Err(ReadError::format(
                     &self.file,
@@ -171,13 +189,13 @@ impl ByteLines {
                 ));
             }
             if self.eof {
-                if self.pos == self.len {
+                if self.pos == self.buf.len() {
                     return Ok(None);
                 }
-                let text = String::from_utf8_lossy(&self.buf[self.pos..self.len])
+                let text = String::from_utf8_lossy(&self.buf[self.pos..self.buf.len()])
                     .trim_end_matches('\r')
                     .to_string();
-                self.pos = self.len;
+                self.pos = self.buf.len();
                 let n = self.line;
                 self.line += 1;
                 self.unterminated_line = Some(n);
@@ -202,11 +220,11 @@ impl ByteLines {
         let mut unterminated = false;
         while count < n {
             let start = self.pos + rel;
-            if self.len - start < 5 && !self.eof {
+            if self.buf.len() - start < 5 && !self.eof {
                 self.fill()?;
                 continue;
             }
-            let avail = &self.buf[start..self.len];
+            let avail = &self.buf[start..self.buf.len()];
             if avail.starts_with(b"ITEM:") {
                 stopped_at_item = true;
                 break;
@@ -249,11 +267,24 @@ impl ByteLines {
                 self.fill()?;
             }
         }
-        let bytes = self.buf[self.pos..self.pos + rel].to_vec();
-        self.pos += rel;
+        let end = self.pos + rel;
+        // Hand the buffer itself over when the block is most of it, keeping only the (smaller)
+        // rest: one copy fewer of every data byte.
+        let (bytes, start) = if self.buf.len() - end < rel {
+            let mut rest = Vec::with_capacity(self.buf.capacity());
+            rest.extend_from_slice(&self.buf[end..]);
+            let mut taken = std::mem::replace(&mut self.buf, rest);
+            taken.truncate(end);
+            (taken, std::mem::take(&mut self.pos))
+        } else {
+            let bytes = self.buf[self.pos..end].to_vec();
+            self.pos = end;
+            (bytes, 0)
+        };
         self.line += count;
         Ok(Block {
             bytes,
+            start,
             lines: count,
             first_line,
             stopped_at_item,
@@ -324,37 +355,44 @@ mod tests {
             let text: Vec<u8> = (0..next(12))
                 .flat_map(|_| pieces[next(6) as usize].iter().copied())
                 .collect();
-            let n = next(8);
-            // Reference: whole lines, up to n, stopping before a line starting with `ITEM:`.
-            let lines: Vec<&[u8]> = text.split_inclusive(|&b| b == b'\n').collect();
-            let mut want = 0;
-            let mut bytes = 0;
-            let mut stopped = false;
-            for l in &lines {
-                if want == n {
-                    break;
-                }
-                if l.starts_with(b"ITEM:") {
-                    stopped = true;
-                    break;
-                }
-                want += 1;
-                bytes += l.len();
-            }
             let step = 1 + next(9) as usize;
             let mut src = ByteLines::new(
                 Box::new(Trickle(text.clone(), 0, step)),
                 Arc::from(Path::new("t")),
             );
-            src.buf = vec![0; 16];
-            let b = src.take_lines(n).unwrap();
-            assert_eq!(
-                (b.lines, b.stopped_at_item),
-                (want, stopped),
-                "{text:?} n={n}"
-            );
-            assert_eq!(b.bytes, &text[..bytes], "{text:?} n={n}");
-            assert_eq!(b.unterminated, want > 0 && !text[..bytes].ends_with(b"\n"));
+            src.chunk = 1 + next(9) as usize;
+            // Two blocks in a row: the second starts inside a buffer that was handed over or
+            // copied from.
+            let (mut offset, mut first_line) = (0, 1);
+            for _ in 0..2 {
+                let n = next(8);
+                // Reference: whole lines, up to n, stopping before a line starting with `ITEM:`.
+                let rest = &text[offset..];
+                let lines: Vec<&[u8]> = rest.split_inclusive(|&b| b == b'\n').collect();
+                let (mut want, mut bytes, mut stopped) = (0, 0, false);
+                for l in &lines {
+                    if want == n {
+                        break;
+                    }
+                    if l.starts_with(b"ITEM:") {
+                        stopped = true;
+                        break;
+                    }
+                    want += 1;
+                    bytes += l.len();
+                }
+                let b = src.take_lines(n).unwrap();
+                assert_eq!(
+                    (b.lines, b.stopped_at_item),
+                    (want, stopped),
+                    "{text:?} n={n}"
+                );
+                assert_eq!(b.data(), &rest[..bytes], "{text:?} n={n}");
+                assert_eq!(b.unterminated, want > 0 && !rest[..bytes].ends_with(b"\n"));
+                assert_eq!(b.first_line, first_line);
+                offset += bytes;
+                first_line += want;
+            }
         }
     }
 

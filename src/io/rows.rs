@@ -152,7 +152,7 @@ pub(crate) fn parse_rows(
         floats: (0..nfloat).map(|_| Vec::with_capacity(rows)).collect(),
     };
     let ncol = kinds.len();
-    let mut rest = block.bytes.as_slice();
+    let mut rest = block.data();
     for row in 0..rows {
         let line_no = block.first_line + row as u64;
         let full = match memchr::memchr(b'\n', rest) {
@@ -165,17 +165,23 @@ pub(crate) fn parse_rows(
         };
         let mut s = full;
         for (c, kind) in kinds.iter().enumerate() {
-            let blanks = s
-                .iter()
-                .position(|&x| x != b' ' && x != b'\t')
-                .unwrap_or(s.len());
-            s = &s[blanks..];
-            if matches!(s.first(), None | Some(b'\r')) {
-                return Err(ReadError::format(
-                    file,
-                    line_no,
-                    format!("expected {ncol} columns, found {c}"),
-                ));
+            match s {
+                // The usual single space before a field: no loop.
+                [b' ', x, ..] if *x > b' ' => s = &s[1..],
+                _ => {
+                    let blanks = s
+                        .iter()
+                        .position(|&x| x != b' ' && x != b'\t')
+                        .unwrap_or(s.len());
+                    s = &s[blanks..];
+                    if matches!(s.first(), None | Some(b'\r')) {
+                        return Err(ReadError::format(
+                            file,
+                            line_no,
+                            format!("expected {ncol} columns, found {c}"),
+                        ));
+                    }
+                }
             }
             let used = match *kind {
                 Kind::Float(i) => match parse_float(s) {
