@@ -58,7 +58,7 @@ pub struct BenchReaderArgs {
 
 /// The columns MDAnalysis's LAMMPS DumpReader parses from this dump (it splits every line but
 /// converts only ids, positions and velocities).
-const MDANALYSIS_COLUMNS: [&str; 6] = ["x", "y", "z", "vx", "vy", "vz"];
+const MDANALYSIS_COLUMNS: &[&str] = &["x", "y", "z", "vx", "vy", "vz"];
 
 /// One timed reader on one file.
 #[derive(Debug, Clone, Serialize)]
@@ -230,6 +230,28 @@ fn time_rust(
     Ok((times, cpu_best))
 }
 
+/// A hopper-fit configuration: threads, the columns parsed (`None`: all), its name.
+type Config = (usize, Option<&'static [&'static str]>, String);
+
+/// Times every configuration on one generated file of `expect` (frames, atoms).
+fn time_configs(
+    configs: &[Config],
+    path: &Path,
+    file: &str,
+    expect: (u64, u64),
+    repeat: usize,
+) -> Result<Vec<ReaderResult>> {
+    let bytes = std::fs::metadata(path)?.len();
+    configs
+        .iter()
+        .map(|(threads, only, name)| {
+            let times = time_rust(path, *threads, *only, repeat, expect)?;
+            let columns = only.map(|o| format!("id {}", o.join(" ")));
+            Ok(rust_result(name.clone(), columns, file, bytes, expect.0, &times))
+        })
+        .collect()
+}
+
 fn rust_result(
     name: String,
     columns_parsed: Option<String>,
@@ -381,9 +403,8 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
         t0.elapsed().as_secs_f64()
     );
     let mut results = Vec::new();
-    let mut configs = Vec::new();
-    let subset = format!("id {}", MDANALYSIS_COLUMNS.join(" "));
-    for only in [None, Some(&MDANALYSIS_COLUMNS[..])] {
+    let mut configs: Vec<Config> = Vec::new();
+    for only in [None, Some(MDANALYSIS_COLUMNS)] {
         for threads in [1, cores] {
             if threads == 1 || cores > 1 {
                 let mut name = format!(
@@ -397,17 +418,13 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
             }
         }
     }
-    for (threads, only, name) in &configs {
-        let times = time_rust(&changing, *threads, *only, a.repeat, (frames_c, atoms_c))?;
-        results.push(rust_result(
-            name.clone(),
-            only.map(|_| subset.clone()),
-            "changing",
-            size_c,
-            frames_c,
-            &times,
-        ));
-    }
+    results.extend(time_configs(
+        &configs,
+        &changing,
+        "changing",
+        (frames_c, atoms_c),
+        a.repeat,
+    )?);
     let mut frames_k = None;
     if a.against_python {
         let constant = tmp.path().join("wedge_constant.dump");
@@ -419,17 +436,13 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
             constant.display(),
             size as f64 / 1e6
         );
-        for (threads, only, name) in &configs {
-            let times = time_rust(&constant, *threads, *only, a.repeat, (frames, atoms))?;
-            results.push(rust_result(
-                name.clone(),
-                only.map(|_| subset.clone()),
-                "constant",
-                size,
-                frames,
-                &times,
-            ));
-        }
+        results.extend(time_configs(
+            &configs,
+            &constant,
+            "constant",
+            (frames, atoms),
+            a.repeat,
+        )?);
         eprintln!("running {} ...", a.python_script.display());
         results.extend(run_python(&a, &changing, &constant)?);
     }
