@@ -42,14 +42,17 @@ pub(crate) fn open_stream(path: &Path) -> Result<Stream, ReadError> {
 
 /// Largest header line accepted; a longer one means the file is not what it claims to be.
 const MAX_HEADER_LINE: usize = 1 << 20;
-/// Initial buffer size; it grows to hold the largest frame.
+/// Initial buffer size and smallest read; the buffer grows to hold the largest frame.
 const INITIAL_BUFFER: usize = 1 << 20;
 
 /// A run of consecutive data lines taken in one piece.
 #[derive(Debug, Default)]
 pub(crate) struct Block {
-    /// The bytes of the lines, newlines included.
+    /// The bytes of the lines, newlines included, from `start` on.
     pub bytes: Vec<u8>,
+    /// Where the lines begin in `bytes` (a block handed over with its read buffer keeps the
+    /// header bytes before it).
+    pub start: usize,
     /// Number of lines in `bytes` (the last one may lack its newline, see `unterminated`).
     pub lines: u64,
     /// Line number of the first line (1-based).
@@ -60,14 +63,36 @@ pub(crate) struct Block {
     pub unterminated: bool,
 }
 
+/// Start of the first line of `lines` (after its first byte) that begins with `ITEM:`.
+/// Searches for the colon, which numeric data lines never hold, so the scan is one fast
+/// `memchr` pass over the data.
+fn find_item_line(lines: &[u8]) -> Option<usize> {
+    memchr::memchr_iter(b':', lines).find_map(|q| {
+        let start = q.checked_sub(4)?;
+        (start > 0 && lines[start - 1] == b'\n' && &lines[start..q] == b"ITEM").then_some(start)
+    })
+}
+
+impl Block {
+    /// The bytes of the lines.
+    pub(crate) fn data(&self) -> &[u8] {
+        &self.bytes[self.start..]
+    }
+}
+
 /// Line source over a byte stream.
 pub(crate) struct ByteLines {
     src: Stream,
     /// The file the stream comes from, for error messages.
     pub file: Arc<Path>,
+    /// Read but not yet handed out from `pos` to its end; its spare capacity is where reads
+    /// land (no zero-filling).
     buf: Vec<u8>,
+    /// Smallest read.
+    chunk: usize,
+    /// A read error met after some bytes had arrived, reported at the next read.
+    pending: Option<std::io::Error>,
     pos: usize,
-    len: usize,
     eof: bool,
     /// 1-based number of the next line to be handed out.
     line: u64,
@@ -80,9 +105,10 @@ impl ByteLines {
         ByteLines {
             src,
             file,
-            buf: vec![0; INITIAL_BUFFER],
+            buf: Vec::with_capacity(INITIAL_BUFFER),
+            chunk: INITIAL_BUFFER,
+            pending: None,
             pos: 0,
-            len: 0,
             eof: false,
             line: 1,
             unterminated_line: None,
@@ -99,38 +125,40 @@ impl ByteLines {
         self.line
     }
 
-    /// Reads more input after what is buffered; sets `eof` when the stream is exhausted.
+    /// Reads more input after what is buffered (up to the buffer's capacity, which doubles
+    /// when less than a quarter of it is free); sets `eof` when the stream is exhausted.
     fn fill(&mut self) -> Result<(), ReadError> {
         if self.pos > 0 {
-            self.buf.copy_within(self.pos..self.len, 0);
-            self.len -= self.pos;
+            self.buf.drain(..self.pos);
             self.pos = 0;
         }
-        // Keep reads large: grow when less than a quarter of the buffer is free.
-        if self.buf.len() - self.len < self.buf.len() / 4 {
-            let grown = self.buf.len() * 2;
-            self.buf.resize(grown, 0);
+        // Large reads: at least `chunk`, and as much as is buffered already, so that a frame
+        // larger than the buffer is gathered in a few doublings.
+        let free = self.buf.capacity() - self.buf.len();
+        let want = if free < self.chunk {
+            self.chunk.max(self.buf.len())
+        } else {
+            free
+        };
+        let io_error = |source| ReadError::Io {
+            file: self.file.to_path_buf(),
+            line: self.line,
+            source,
+        };
+        if let Some(e) = self.pending.take() {
+            return Err(io_error(e));
         }
-        loop {
-            match self.src.read(&mut self.buf[self.len..]) {
-                Ok(0) => {
-                    self.eof = true;
-                    return Ok(());
-                }
-                Ok(k) => {
-                    self.len += k;
-                    return Ok(());
-                }
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(source) => {
-                    return Err(ReadError::Io {
-                        file: self.file.to_path_buf(),
-                        line: self.line,
-                        source,
-                    });
-                }
-            }
+        self.buf.reserve(want);
+        let before = self.buf.len();
+        match (&mut self.src).take(want as u64).read_to_end(&mut self.buf) {
+            // `read_to_end` on `take` stops early only at the end of the stream.
+            Ok(got) if got < want => self.eof = true,
+            Ok(_) => {}
+            // What was read before the error (a cut gzip stream, say) is handed out first.
+            Err(e) if self.buf.len() > before => self.pending = Some(e),
+            Err(e) => return Err(io_error(e)),
         }
+        Ok(())
     }
 
     /// The next line as text without its line ending, with its line number; `None` at the end
@@ -138,7 +166,7 @@ impl ByteLines {
     pub(crate) fn next_line(&mut self) -> Result<Option<(u64, String)>, ReadError> {
         let mut scanned = 0;
         loop {
-            let avail = &self.buf[self.pos + scanned..self.len];
+            let avail = &self.buf[self.pos + scanned..self.buf.len()];
             if let Some(k) = memchr::memchr(b'\n', avail) {
                 let end = self.pos + scanned + k;
                 let text = String::from_utf8_lossy(&self.buf[self.pos..end])
@@ -149,7 +177,7 @@ impl ByteLines {
                 self.line += 1;
                 return Ok(Some((n, text)));
             }
-            scanned = self.len - self.pos;
+            scanned = self.buf.len() - self.pos;
             if scanned > MAX_HEADER_LINE {
                 return Err(ReadError::format(
                     &self.file,
@@ -161,13 +189,13 @@ impl ByteLines {
                 ));
             }
             if self.eof {
-                if self.pos == self.len {
+                if self.pos == self.buf.len() {
                     return Ok(None);
                 }
-                let text = String::from_utf8_lossy(&self.buf[self.pos..self.len])
+                let text = String::from_utf8_lossy(&self.buf[self.pos..self.buf.len()])
                     .trim_end_matches('\r')
                     .to_string();
-                self.pos = self.len;
+                self.pos = self.buf.len();
                 let n = self.line;
                 self.line += 1;
                 self.unterminated_line = Some(n);
@@ -180,43 +208,83 @@ impl ByteLines {
     /// Takes up to `n` data lines in one block. Stops early at the end of the input or at a
     /// line that starts with `ITEM:` (a new section: the count in the header was too large),
     /// which is left for the next call.
+    ///
+    /// Works on whole buffers rather than line by line: one search for `\nITEM:` and one
+    /// newline count per buffer, so the cost per data line is a few bytes' worth of vector
+    /// work; only a block with more lines than asked for is walked line by line.
     pub(crate) fn take_lines(&mut self, n: u64) -> Result<Block, ReadError> {
         let first_line = self.line;
         let mut count = 0u64;
-        let mut rel = 0usize; // scan position relative to self.pos, always at a line start
+        let mut rel = 0usize; // bytes taken, relative to self.pos, always at a line start
         let mut stopped_at_item = false;
         let mut unterminated = false;
         while count < n {
             let start = self.pos + rel;
-            if self.len - start < 5 && !self.eof {
+            if self.buf.len() - start < 5 && !self.eof {
                 self.fill()?;
                 continue;
             }
-            if self.buf[start..self.len].starts_with(b"ITEM:") {
+            let avail = &self.buf[start..self.buf.len()];
+            if avail.starts_with(b"ITEM:") {
                 stopped_at_item = true;
                 break;
             }
-            match memchr::memchr(b'\n', &self.buf[start..self.len]) {
-                Some(k) => {
-                    rel += k + 1;
-                    count += 1;
-                }
-                None if self.eof => {
-                    if start < self.len {
-                        rel = self.len - self.pos;
+            let Some(last_nl) = memchr::memrchr(b'\n', avail) else {
+                if self.eof {
+                    if !avail.is_empty() {
+                        rel += avail.len();
                         count += 1;
                         unterminated = true;
                     }
                     break;
                 }
-                None => self.fill()?,
+                self.fill()?;
+                continue;
+            };
+            // Complete lines up to the first `ITEM:` line start, else to the last newline.
+            let (end, at_item) = match find_item_line(&avail[..=last_nl]) {
+                Some(q) => (q, true),
+                None => (last_nl + 1, false),
+            };
+            let lines = &avail[..end];
+            let here = memchr::memchr_iter(b'\n', lines).count() as u64;
+            if count + here > n {
+                // More lines than asked for: end after the n-th.
+                let k = memchr::memchr_iter(b'\n', lines)
+                    .nth((n - count - 1) as usize)
+                    .map_or(end, |k| k + 1);
+                rel += k;
+                count = n;
+                break;
+            }
+            rel += end;
+            count += here;
+            if at_item && count < n {
+                stopped_at_item = true;
+                break;
+            }
+            if !self.eof && count < n {
+                self.fill()?;
             }
         }
-        let bytes = self.buf[self.pos..self.pos + rel].to_vec();
-        self.pos += rel;
+        let end = self.pos + rel;
+        // Hand the buffer itself over when the block is most of it, keeping only the (smaller)
+        // rest: one copy fewer of every data byte.
+        let (bytes, start) = if self.buf.len() - end < rel {
+            let mut rest = Vec::with_capacity(self.buf.capacity());
+            rest.extend_from_slice(&self.buf[end..]);
+            let mut taken = std::mem::replace(&mut self.buf, rest);
+            taken.truncate(end);
+            (taken, std::mem::take(&mut self.pos))
+        } else {
+            let bytes = self.buf[self.pos..end].to_vec();
+            self.pos = end;
+            (bytes, 0)
+        };
         self.line += count;
         Ok(Block {
             bytes,
+            start,
             lines: count,
             first_line,
             stopped_at_item,
@@ -252,6 +320,80 @@ mod tests {
         let b = l.take_lines(5).unwrap();
         assert_eq!((b.lines, b.unterminated), (2, true));
         assert_eq!(b.first_line, 4);
+    }
+
+    /// Hands out at most `step` bytes per read, to cut lines at every possible place.
+    struct Trickle(Vec<u8>, usize, usize);
+
+    impl Read for Trickle {
+        fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+            let k = self.2.min(out.len()).min(self.0.len() - self.1);
+            out[..k].copy_from_slice(&self.0[self.1..self.1 + k]);
+            self.1 += k;
+            Ok(k)
+        }
+    }
+
+    #[test]
+    fn blocks_agree_with_a_line_by_line_reference_whatever_the_reads() {
+        let pieces: [&[u8]; 6] = [
+            b"1 2\n",
+            b"-3.5e-2 x:y\n",
+            b"ITEM: A\n",
+            b"\n",
+            b"ITEMS\n",
+            b"7",
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |m: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % m
+        };
+        for _ in 0..300 {
+            let text: Vec<u8> = (0..next(12))
+                .flat_map(|_| pieces[next(6) as usize].iter().copied())
+                .collect();
+            let step = 1 + next(9) as usize;
+            let mut src = ByteLines::new(
+                Box::new(Trickle(text.clone(), 0, step)),
+                Arc::from(Path::new("t")),
+            );
+            src.chunk = 1 + next(9) as usize;
+            // Two blocks in a row: the second starts inside a buffer that was handed over or
+            // copied from.
+            let (mut offset, mut first_line) = (0, 1);
+            for _ in 0..2 {
+                let n = next(8);
+                // Reference: whole lines, up to n, stopping before a line starting with `ITEM:`.
+                let rest = &text[offset..];
+                let lines: Vec<&[u8]> = rest.split_inclusive(|&b| b == b'\n').collect();
+                let (mut want, mut bytes, mut stopped) = (0, 0, false);
+                for l in &lines {
+                    if want == n {
+                        break;
+                    }
+                    if l.starts_with(b"ITEM:") {
+                        stopped = true;
+                        break;
+                    }
+                    want += 1;
+                    bytes += l.len();
+                }
+                let b = src.take_lines(n).unwrap();
+                assert_eq!(
+                    (b.lines, b.stopped_at_item),
+                    (want, stopped),
+                    "{text:?} n={n}"
+                );
+                assert_eq!(b.data(), &rest[..bytes], "{text:?} n={n}");
+                assert_eq!(b.unterminated, want > 0 && !rest[..bytes].ends_with(b"\n"));
+                assert_eq!(b.first_line, first_line);
+                offset += bytes;
+                first_line += want;
+            }
+        }
     }
 
     #[test]
