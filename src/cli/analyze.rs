@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::SceneArgs;
 use super::scene_args::load_scene;
-use crate::analysis::{RunOptions, analyse, analyse_run, discover, output};
+use crate::analysis::{Analysis, RunOptions, analyse, analyse_run, discover, output};
 use crate::cg::{AnalysisOptions, Apex};
 
 /// Arguments of the analysis.
@@ -50,8 +50,10 @@ fn pm(v: Option<f64>, se: Option<f64>) -> String {
     }
 }
 
-/// Runs the analysis.
-pub fn run(a: AnalyzeArgs) -> Result<()> {
+/// The analysis without the printing: discovers the runs of `a.dumps`, analyses each, averages
+/// them and writes the tables and fits.json to `a.out`. `simulate --analyze` and
+/// `bench settings` call this too, so every run goes through the one pipeline.
+pub(crate) fn analyse_inputs(a: &AnalyzeArgs) -> Result<Analysis> {
     if a.dumps.is_empty() {
         bail!("no input: give --dumps FILE... (see --help)");
     }
@@ -92,6 +94,12 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
     }
     let analysis = analyse(results, &scene)?;
     output::write(&analysis, &a.out)?;
+    Ok(analysis)
+}
+
+/// Runs the analysis.
+pub fn run(a: AnalyzeArgs) -> Result<()> {
+    let analysis = analyse_inputs(&a)?;
     let s = &analysis.summary;
     if a.json {
         println!("{}", serde_json::to_string_pretty(s)?);

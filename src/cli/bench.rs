@@ -4,7 +4,7 @@ use anyhow::Result;
 use clap::Subcommand;
 
 use super::bench_theory;
-use super::{bench_dem, bench_reader};
+use super::{bench_dem, bench_reader, bench_settings};
 
 /// Benchmark subcommands.
 #[derive(Debug, Subcommand)]
@@ -17,6 +17,10 @@ pub enum BenchCommand {
     Theory(bench_theory::BenchTheoryArgs),
     /// Native DEM against LAMMPS on the same reduced wedge (particle-steps per second).
     Dem(Box<bench_dem::BenchDemArgs>),
+    /// Native DEM model settings (dt t_col/50, /25, /15; 1x and 0.1x kn; L_y 10 and 5 d_p):
+    /// mdot, A, k with standard errors and wall time per setting, differences from the base
+    /// and the cheapest settings inside the statistical error.
+    Settings(Box<bench_settings::BenchSettingsArgs>),
 }
 
 /// Runs a benchmark.
@@ -25,5 +29,6 @@ pub fn run(c: BenchCommand) -> Result<()> {
         BenchCommand::Reader(a) => bench_reader::run(a),
         BenchCommand::Theory(a) => bench_theory::run(a),
         BenchCommand::Dem(a) => bench_dem::run(*a),
+        BenchCommand::Settings(a) => bench_settings::run(*a),
     }
 }

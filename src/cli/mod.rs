@@ -10,6 +10,7 @@ mod analyze;
 mod bench;
 mod bench_dem;
 mod bench_reader;
+mod bench_settings;
 mod bench_theory;
 mod deck;
 mod inspect;
@@ -52,7 +53,7 @@ pub struct Cli {
 pub enum Command {
     /// Analyse runs: profiles, maps, fits of A, k and the mu-I rheology, theory against data.
     #[command(after_help = CONVENTIONS)]
-    Analyze(analyze::AnalyzeArgs),
+    Analyze(Box<analyze::AnalyzeArgs>),
     /// Evaluate the Savage or the mu-I model for a scene.
     #[command(subcommand, after_help = CONVENTIONS)]
     Theory(theory::TheoryCommand),
@@ -80,7 +81,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         None => analyze::run(cli.analyze),
-        Some(Command::Analyze(a)) => analyze::run(a),
+        Some(Command::Analyze(a)) => analyze::run(*a),
         Some(Command::Theory(c)) => theory::run(c),
         Some(Command::Table2(a)) => table2::run(a),
         Some(Command::Inspect(a)) => inspect::run(a),

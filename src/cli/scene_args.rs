@@ -26,8 +26,11 @@ pub struct SceneArgs {
     #[arg(long = "theta-w")]
     pub theta_w: Option<f64>,
     /// Free-surface radius r2 (cm).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "fill_height")]
     pub r2: Option<f64>,
+    /// Fill height r2 - r1 (cm), instead of --r2.
+    #[arg(long = "fill-height")]
+    pub fill_height: Option<f64>,
     /// Thickness L_y (cm).
     #[arg(long)]
     pub ly: Option<f64>,
@@ -41,6 +44,10 @@ pub struct SceneArgs {
     /// Time step (s).
     #[arg(long)]
     pub dt: Option<f64>,
+    /// Multiple of the normal stiffness kn (walls too); dampings scale with its square root
+    /// (same restitution) and dt keeps its fraction of the new t_col unless --dt is given.
+    #[arg(long = "kn-factor")]
+    pub kn_factor: Option<f64>,
     /// Random seed.
     #[arg(long)]
     pub seed: Option<u64>,
@@ -80,6 +87,8 @@ impl SceneArgs {
             d_p: self.dp,
             mu_p: self.mu_p,
             dt: self.dt,
+            kn_factor: self.kn_factor,
+            fill_height: self.fill_height,
         };
         Ok(scene.with_overrides(&overrides)?)
     }

@@ -10,7 +10,10 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::SceneArgs;
-use crate::dem::{DumpSink, Progress, WedgeRun};
+use super::analyze::{AnalyzeArgs, analyse_inputs};
+use crate::analysis::Analysis;
+use crate::dem::{DumpSink, Progress, WedgeRun, WedgeSummary};
+use crate::scene::HopperScene;
 
 /// Arguments of `simulate`.
 #[derive(Debug, Args)]
@@ -64,18 +67,73 @@ pub(crate) fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
     Ok(b.build()?)
 }
 
+/// One native run of `scene` into the run folder `out` (already prepared): writes
+/// scene.toml, the dumps and count.txt (through [`DumpSink`]) and summary.json. `stop` ends
+/// the run early with complete files; `on_progress` is called every 1000 steps. `simulate`
+/// and `bench settings` both run scenes through here.
+pub(crate) fn simulate_scene(
+    scene: &HopperScene,
+    out: &Path,
+    pool: &rayon::ThreadPool,
+    stop: &AtomicBool,
+    on_progress: &mut (dyn FnMut(&Progress) + Send),
+) -> Result<WedgeSummary> {
+    std::fs::write(out.join("scene.toml"), toml::to_string(scene)?)
+        .with_context(|| format!("writing {}/scene.toml", out.display()))?;
+    let mut sink = DumpSink::create(out)?;
+    let summary = pool.install(|| -> Result<_> {
+        let run = WedgeRun::new(scene, &mut sink, stop, on_progress)?;
+        Ok(run.run()?)
+    })?;
+    std::fs::write(
+        out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )
+    .with_context(|| format!("writing {}/summary.json", out.display()))?;
+    Ok(summary)
+}
+
+/// A flag set by Ctrl-C, so that a run stops between steps and leaves complete files.
+pub(crate) fn ctrl_c_flag() -> Result<Arc<AtomicBool>> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))
+        .context("installing the Ctrl-C handler")?;
+    Ok(stop)
+}
+
+/// The progress message of a run: simulated time, phase, grains in the hopper, speed.
+pub(crate) fn progress_message(p: &Progress) -> String {
+    format!(
+        "t = {:.4} s  phase {}  N_hopper = {}  {:.2e} particle-steps/s",
+        p.time,
+        p.phase.name(),
+        p.n_hopper,
+        p.particle_steps_per_s
+    )
+}
+
+/// The analysis of the run folder `out`: `hopper-fit --dumps OUT/dumps/* --out OUT/analysis`.
+fn run_dir_analysis(out: &Path, force: bool, quiet: bool) -> AnalyzeArgs {
+    AnalyzeArgs {
+        dumps: vec![out.join("dumps").display().to_string()],
+        out: out.join("analysis"),
+        force,
+        quiet,
+        ..Default::default()
+    }
+}
+
+/// Analyses the run folder `out` as `simulate --analyze` does, without printing.
+pub(crate) fn analyse_run_dir(out: &Path, force: bool, quiet: bool) -> Result<Analysis> {
+    analyse_inputs(&run_dir_analysis(out, force, quiet))
+}
+
 /// Runs `simulate`.
 pub fn run(a: SimulateArgs) -> Result<()> {
     let scene = a.scene.resolve(None)?;
     prepare_out_dir(&a.out, a.force)?;
-    std::fs::write(a.out.join("scene.toml"), toml::to_string(&scene)?)
-        .with_context(|| format!("writing {}/scene.toml", a.out.display()))?;
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed))
-            .context("installing the Ctrl-C handler")?;
-    }
+    let stop = ctrl_c_flag()?;
     let pool = thread_pool(a.threads)?;
     let bar = if a.quiet {
         ProgressBar::hidden()
@@ -88,25 +146,10 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     let mut on_progress = |p: &Progress| {
         bar.set_length(p.estimated_steps.max(p.step));
         bar.set_position(p.step);
-        bar.set_message(format!(
-            "t = {:.4} s  phase {}  N_hopper = {}  {:.2e} particle-steps/s",
-            p.time,
-            p.phase.name(),
-            p.n_hopper,
-            p.particle_steps_per_s
-        ));
+        bar.set_message(progress_message(p));
     };
-    let mut sink = DumpSink::create(&a.out)?;
-    let summary = pool.install(|| -> Result<_> {
-        let run = WedgeRun::new(&scene, &mut sink, &stop, &mut on_progress)?;
-        Ok(run.run()?)
-    })?;
+    let summary = simulate_scene(&scene, &a.out, &pool, &stop, &mut on_progress)?;
     bar.finish_and_clear();
-    std::fs::write(
-        a.out.join("summary.json"),
-        serde_json::to_string_pretty(&summary)?,
-    )
-    .with_context(|| format!("writing {}/summary.json", a.out.display()))?;
     println!(
         "{}: {} steps ({:.4} s simulated) in {:.1} s wall, {:.3e} particle-steps/s; \
          {} grains after the cut, {} left during collection, mdot = {:.3} g/s; {} frames in {}",
@@ -126,13 +169,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         return Ok(());
     }
     if a.analyze {
-        super::analyze::run(super::analyze::AnalyzeArgs {
-            dumps: vec![a.out.join("dumps").display().to_string()],
-            out: a.out.join("analysis"),
-            force: a.force,
-            quiet: a.quiet,
-            ..Default::default()
-        })?;
+        super::analyze::run(run_dir_analysis(&a.out, a.force, a.quiet))?;
     }
     Ok(())
 }

@@ -13,6 +13,9 @@ pub enum SceneError {
         /// What was expected instead.
         expected: &'static str,
     },
+    /// Two overrides that set the same quantity.
+    #[error("conflicting scene overrides: {0}")]
+    Conflict(&'static str),
     /// The system name is not in the Table I catalogue.
     #[error("unknown system `{0}`: expected one of S1..S31 (Table I)")]
     UnknownSystem(String),

@@ -54,6 +54,12 @@ pub struct SceneOverrides {
     pub mu_p: Option<f64>,
     /// Time step (s).
     pub dt: Option<f64>,
+    /// Multiple of the normal stiffness kn (particles and walls; kt = 2/7 kn follows). The
+    /// dampings scale with its square root, so the restitution stays the same, and dt keeps
+    /// its fraction of the new t_col (t_col scales as 1/sqrt(factor)) unless `dt` is given.
+    pub kn_factor: Option<f64>,
+    /// Fill height r2 - r1 (cm): sets r2 from the exit radius; not together with `r2`.
+    pub fill_height: Option<f64>,
 }
 
 impl HopperScene {
@@ -151,7 +157,38 @@ impl HopperScene {
         if let Some(v) = o.theta_w_deg {
             s.geometry.theta_w_deg = v;
         }
-        if let Some(v) = o.r2 {
+        if let Some(f) = o.kn_factor {
+            check_open(
+                "kn_factor",
+                f,
+                0.0,
+                f64::INFINITY,
+                "a positive multiple of the stiffness",
+            )?;
+            let t_col = s.collision_time();
+            s.contact.kn *= f;
+            s.contact.kt *= f;
+            s.contact.gamma_n *= f.sqrt();
+            s.contact.gamma_t *= f.sqrt();
+            s.wall.kn *= f;
+            s.wall.gamma_n *= f.sqrt();
+            s.dt *= s.collision_time() / t_col;
+        }
+        if o.r2.is_some() && o.fill_height.is_some() {
+            return Err(SceneError::Conflict(
+                "r2 and fill_height set the same radius: give one",
+            ));
+        }
+        if let Some(h) = o.fill_height {
+            check_open(
+                "fill_height",
+                h,
+                0.0,
+                f64::INFINITY,
+                "a positive fill height in cm",
+            )?;
+            s.geometry.r2 = s.geometry.r1() + h;
+        } else if let Some(v) = o.r2 {
             s.geometry.r2 = v;
         } else if o.d0.is_some() || o.theta_w_deg.is_some() {
             // Keep the fill height when the exit moves, as Table I does.
@@ -248,6 +285,48 @@ mod tests {
             })
             .unwrap_err();
         assert!(err.to_string().contains("dt"), "{err}");
+    }
+
+    #[test]
+    fn kn_factor_keeps_restitution_and_the_dt_fraction_of_t_col() {
+        let s2 = system("S2").unwrap().at_scale(Scale::Ci);
+        let soft = s2
+            .with_overrides(&SceneOverrides {
+                kn_factor: Some(0.1),
+                ..Default::default()
+            })
+            .unwrap();
+        assert!((soft.contact.kn / s2.contact.kn - 0.1).abs() < 1e-12);
+        assert!((soft.contact.kt / soft.contact.kn - 2.0 / 7.0).abs() < 1e-12);
+        assert!((soft.wall.kn / s2.wall.kn - 0.1).abs() < 1e-12);
+        assert!((soft.restitution() - s2.restitution()).abs() < 1e-12);
+        assert!((soft.wall_restitution() - s2.wall_restitution()).abs() < 1e-12);
+        let frac = |s: &HopperScene| s.dt / s.collision_time();
+        assert!((frac(&soft) / frac(&s2) - 1.0).abs() < 1e-12);
+        assert!((soft.collision_time() / s2.collision_time() - 10f64.sqrt()).abs() < 1e-9);
+        assert!(
+            s2.with_overrides(&SceneOverrides {
+                kn_factor: Some(0.0),
+                ..Default::default()
+            })
+            .is_err()
+        );
+    }
+
+    #[test]
+    fn fill_height_sets_r2_and_conflicts_with_r2() {
+        let s2 = system("S2").unwrap();
+        let o = SceneOverrides {
+            fill_height: Some(6.0),
+            ..Default::default()
+        };
+        let s = s2.with_overrides(&o).unwrap();
+        assert!((s.geometry.fill_height() - 6.0).abs() < 1e-12);
+        let both = SceneOverrides { r2: Some(9.0), ..o };
+        assert!(matches!(
+            s2.with_overrides(&both),
+            Err(SceneError::Conflict(_))
+        ));
     }
 
     #[test]
