@@ -128,7 +128,8 @@ fn derive_all(fields: &mut [CgFields], layout: Layout, o: &DeriveOptions) {
     }
 }
 
-fn mean_se(x: &[f64]) -> (f64, f64) {
+/// Mean and standard error (sample spread / sqrt(n); NaN for one value).
+pub(crate) fn mean_se(x: &[f64]) -> (f64, f64) {
     let n = x.len() as f64;
     let m = x.iter().sum::<f64>() / n;
     let se = if x.len() > 1 {

@@ -20,10 +20,11 @@
 //!   mdot_g_per_s, mdot_se, A, A_se, k, k_se, d_mdot, d_A, d_k, z_mdot, z_A, z_k, inside,
 //!   status`: values of the seeds averaged by the analysis pipeline; wall_s and particle_steps
 //!   are means per run; `d_x` = x - x_base; `z_x` = |d_x| / sqrt(se_x^2 + se_x,base^2);
-//!   `inside` = all three z within `--sigmas`. The se of a setting is the larger of the
-//!   pipeline's spread over seeds / sqrt(seeds) and the single-run errors combined,
-//!   sqrt(sum se_i^2) / seeds: with two or three seeds the spread alone has too few degrees of
-//!   freedom to be trusted.
+//!   `inside` = all three z within `--sigmas`. The se of a setting with several seeds is the
+//!   largest of the pipeline's, the spread of the per-seed values / sqrt(seeds) and the
+//!   single-run errors combined, sqrt(sum se_i^2) / seeds: with two or three seeds the spread
+//!   alone has too few degrees of freedom to be trusted, and the single-run errors alone miss
+//!   the seed-to-seed variation.
 //!
 //! The verdict rule: on each axis (time step, stiffness, thickness) the reference is the most
 //! faithful setting (smallest dt/t_col, 1x kn, thickest slab); the choice is the cheapest
@@ -45,7 +46,7 @@ use super::simulate::{
     analyse_run_dir, ctrl_c_flag, progress_message, simulate_scene, thread_pool,
 };
 use super::theory::markdown;
-use crate::analysis::Summary;
+use crate::analysis::{Summary, mean_se};
 use crate::report::table::{TableColumn, frame, write_table};
 use crate::scene::{HopperScene, Scale, SceneOverrides};
 
@@ -368,16 +369,17 @@ fn mean(x: impl Iterator<Item = f64>) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
 
-/// The se of a setting: the pipeline's (spread over seeds) or the single-run errors combined,
-/// whichever is larger (module doc).
-fn setting_se(pipeline: f64, single: &[f64]) -> f64 {
-    let n = single.len() as f64;
-    let combined = single.iter().map(|s| s * s).sum::<f64>().sqrt() / n;
-    if single.len() > 1 {
-        pipeline.max(combined)
-    } else {
-        pipeline
+/// The se of a setting (module doc): the largest of the pipeline's, the spread of the per-seed
+/// values / sqrt(seeds), and the single-run errors combined, sqrt(sum se_i^2) / seeds. The
+/// pipeline averages k's profile before fitting, so its k se is a fit error, not a spread.
+fn setting_se(pipeline: f64, per_seed: &[(f64, f64)]) -> f64 {
+    if per_seed.len() < 2 {
+        return pipeline;
     }
+    let values: Vec<f64> = per_seed.iter().map(|p| p.0).collect();
+    let spread = mean_se(&values).1;
+    let combined = per_seed.iter().map(|p| p.1 * p.1).sum::<f64>().sqrt() / per_seed.len() as f64;
+    pipeline.max(spread).max(combined)
 }
 
 /// Averages a setting's complete runs through the analysis pipeline.
@@ -393,10 +395,11 @@ fn setting_values(dirs: &[PathBuf], out: &Path, runs: &[&RunRow]) -> Result<Valu
         ..Default::default()
     })?;
     let mut v = Values::from_summary(&analysis.summary);
-    let se = |f: fn(&Values) -> f64| runs.iter().map(|r| f(&r.values)).collect::<Vec<_>>();
-    v.mdot_se = setting_se(v.mdot_se, &se(|v| v.mdot_se));
-    v.a_se = setting_se(v.a_se, &se(|v| v.a_se));
-    v.k_se = setting_se(v.k_se, &se(|v| v.k_se));
+    let per_seed =
+        |i: usize| -> Vec<(f64, f64)> { runs.iter().map(|r| r.values.triples()[i]).collect() };
+    v.mdot_se = setting_se(v.mdot_se, &per_seed(0));
+    v.a_se = setting_se(v.a_se, &per_seed(1));
+    v.k_se = setting_se(v.k_se, &per_seed(2));
     Ok(v)
 }
 
@@ -838,9 +841,13 @@ mod tests {
     }
 
     #[test]
-    fn setting_se_never_below_the_single_run_errors() {
-        assert_eq!(setting_se(0.1, &[0.5]), 0.1);
-        assert!((setting_se(0.1, &[0.5, 0.5]) - 0.5f64.hypot(0.5) / 2.0).abs() < 1e-12);
-        assert_eq!(setting_se(0.9, &[0.5, 0.5]), 0.9);
+    fn setting_se_is_the_largest_of_pipeline_spread_and_single_run_errors() {
+        assert_eq!(setting_se(0.1, &[(1.0, 0.5)]), 0.1);
+        let close = [(1.0, 0.5), (1.0, 0.5)];
+        assert!((setting_se(0.1, &close) - 0.5f64.hypot(0.5) / 2.0).abs() < 1e-12);
+        assert_eq!(setting_se(0.9, &close), 0.9);
+        // Two seeds 2 apart: spread / sqrt(2) = sd / sqrt(2) = 1.
+        let far = [(0.0, 0.01), (2.0, 0.01)];
+        assert!((setting_se(0.1, &far) - 1.0).abs() < 1e-12);
     }
 }
