@@ -19,7 +19,8 @@
 //!   tcol_over_dt, kn_factor, ly_over_dp, seeds, particles, wall_s, particle_steps,
 //!   mdot_g_per_s, mdot_se, A, A_se, k, k_se, d_mdot, d_A, d_k, z_mdot, z_A, z_k, inside,
 //!   status`: values of the seeds averaged by the analysis pipeline; wall_s and particle_steps
-//!   are means per run; `d_x` = x - x_base; `z_x` = |d_x| / sqrt(se_x^2 + se_x,base^2);
+//!   are means per run; `d_x` = x - x_base, with mdot first scaled to the base's thickness
+//!   (mdot is proportional to L_y, Eq. 10); `z_x` = |d_x| / sqrt(se_x^2 + se_x,base^2);
 //!   `inside` = all three z within `--sigmas`. The se of a setting with several seeds is the
 //!   largest of the pipeline's, the spread of the per-seed values / sqrt(seeds) and the
 //!   single-run errors combined, sqrt(sum se_i^2) / seeds: with two or three seeds the spread
@@ -238,9 +239,11 @@ impl Values {
         ]
     }
 
-    /// Differences from `other` and |d| / combined se, for mdot, A, k.
-    fn compare(&self, other: &Values) -> ([f64; 3], [f64; 3]) {
-        let (a, b) = (self.triples(), other.triples());
+    /// Differences from `other` and |d| / combined se, for mdot, A, k; mdot (and its se) is
+    /// first multiplied by `mdot_scale`.
+    fn compare(&self, other: &Values, mdot_scale: f64) -> ([f64; 3], [f64; 3]) {
+        let (mut a, b) = (self.triples(), other.triples());
+        a[0] = (a[0].0 * mdot_scale, a[0].1 * mdot_scale);
         let d: [f64; 3] = std::array::from_fn(|i| a[i].0 - b[i].0);
         let z: [f64; 3] = std::array::from_fn(|i| d[i].abs() / a[i].1.hypot(b[i].1));
         (d, z)
@@ -272,6 +275,15 @@ pub struct SettingRow {
     pub inside: bool,
     /// `ok`, or what failed.
     pub status: String,
+}
+
+impl SettingRow {
+    /// Differences from `other` and |d| / combined se for mdot, A and k; mdot is compared at
+    /// `other`'s thickness (mdot = rho A theta_w L_y, Eq. 10, is proportional to L_y).
+    fn compare(&self, other: &SettingRow) -> ([f64; 3], [f64; 3]) {
+        let scale = other.setting.ly_over_dp / self.setting.ly_over_dp;
+        self.values.compare(&other.values, scale)
+    }
 }
 
 /// The verdict on one axis.
@@ -431,11 +443,7 @@ pub fn verdicts(rows: &[SettingRow], sigmas: f64) -> Vec<AxisVerdict> {
             .filter(|r| {
                 r.status == "ok"
                     && (std::ptr::eq(*r, reference)
-                        || r.values
-                            .compare(&reference.values)
-                            .1
-                            .iter()
-                            .all(|z| *z <= sigmas))
+                        || r.compare(reference).1.iter().all(|z| *z <= sigmas))
             })
             .collect();
         acceptable.sort_by(|a, b| a.particle_steps.total_cmp(&b.particle_steps));
@@ -555,7 +563,8 @@ pub fn markdown_report(r: &SettingsReport) -> String {
         })
         .collect();
     let mut text = format!(
-        "{} (t_col = {:.3e} s), differences from `base`, inside = |d| <= {} combined se for all three.\n\n",
+        "{} (t_col = {:.3e} s). Differences d from `base` (mdot scaled to the base's L_y, as mdot is \
+         proportional to L_y), z = |d| / combined se; inside = z <= {} for all three.\n\n",
         r.scene, r.t_col_s, r.sigmas
     );
     text.push_str(&markdown(
@@ -728,7 +737,7 @@ pub fn run(a: BenchSettingsArgs) -> Result<()> {
     bar.finish_and_clear();
     if let Some(b) = rows.iter().find(|r| r.setting.axis == Axis::Base).cloned() {
         for r in &mut rows {
-            let (d, z) = r.values.compare(&b.values);
+            let (d, z) = r.compare(&b);
             r.diff = d;
             r.z = z;
             r.inside = r.setting.axis == Axis::Base || z.iter().all(|z| *z <= a.sigmas);
@@ -835,8 +844,14 @@ mod tests {
         assert_eq!(v[0].reference, "base");
         assert_eq!(v[0].acceptable, ["dt25", "base"]);
         assert_eq!(v[0].choice.as_deref(), Some("dt25"));
-        // Thickness: the thick slab is the reference and the thin base is far from it.
+        // Thickness: the thick slab is the reference; twice the mdot at twice L_y is the same
+        // flow per thickness, so the thin base is inside and the cheaper.
         assert_eq!(v[1].reference, "ly10");
+        assert_eq!(v[1].choice.as_deref(), Some("base"));
+        let mut far = rows.clone();
+        far[3].values.mdot_g_per_s = 60.0;
+        let v = verdicts(&far, 2.0);
+        assert_eq!(v[1].acceptable, ["ly10"]);
         assert_eq!(v[1].choice.as_deref(), Some("ly10"));
     }
 
