@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::SceneArgs;
 use super::scene_args::load_scene;
-use crate::analysis::{RunOptions, analyse_runs, discover, output};
+use crate::analysis::{Analysis, RunOptions, analyse_runs, discover, output};
 use crate::cg::{AnalysisOptions, Apex};
 
 /// Arguments of the analysis.
@@ -54,8 +54,17 @@ fn pm(v: Option<f64>, se: Option<f64>) -> String {
     }
 }
 
-/// Runs the analysis.
-pub fn run(a: AnalyzeArgs) -> Result<()> {
+/// What [`analyse_inputs`] made: the analysis and, when figures were asked for, the figure
+/// files written and the figures skipped (with the reason).
+pub(crate) struct Analyzed {
+    pub analysis: Analysis,
+    pub figures: Option<(Vec<std::path::PathBuf>, Vec<String>)>,
+}
+
+/// The analysis without the printing: discovers the runs of `a.dumps`, analyses each, averages
+/// them and writes the tables, fits.json and the figures of `a.figures` to `a.out`. `simulate --analyze` and
+/// `bench settings` call this too, so every run goes through the one pipeline.
+pub(crate) fn analyse_inputs(a: &AnalyzeArgs) -> Result<Analyzed> {
     if a.dumps.is_empty() {
         bail!("no input: give --dumps FILE... (see --help)");
     }
@@ -95,6 +104,12 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
             &formats,
         )?)
     };
+    Ok(Analyzed { analysis, figures })
+}
+
+/// Runs the analysis.
+pub fn run(a: AnalyzeArgs) -> Result<()> {
+    let Analyzed { analysis, figures } = analyse_inputs(&a)?;
     let s = &analysis.summary;
     if a.json {
         println!("{}", serde_json::to_string_pretty(s)?);
