@@ -333,7 +333,6 @@ fn wall_contacts(pos: &[[f64; 3]], radius: &[f64], e: &Engine) -> [usize; 3] {
     })
 }
 
-#[test]
 fn same_configuration_same_forces_and_trajectory() {
     let Some(run) = lammps_run() else {
         return;
@@ -526,7 +525,6 @@ fn index_of(e: &Engine, id: u64) -> usize {
 /// The comparison must be able to fail: the native kt off by 1 % (the scene's contact
 /// parameter, changed on the native side only) is caught at step 1, the first step with
 /// tangential forces, and moves the trajectory beyond its bound within 50 steps.
-#[test]
 fn perturbed_kt_fails_the_force_comparison() {
     let Some(run) = lammps_run() else {
         return;
@@ -554,4 +552,11 @@ fn perturbed_kt_fails_the_force_comparison() {
         m50.position > 10.0 * TRAJECTORY_TOL,
         "a 1 % error in kt left the trajectory within its bound: {m50:?}"
     );
+}
+
+fn main() {
+    lammps_support::run_checks(&[
+        ("same_configuration_same_forces_and_trajectory", same_configuration_same_forces_and_trajectory),
+        ("perturbed_kt_fails_the_force_comparison", perturbed_kt_fails_the_force_comparison),
+    ]);
 }

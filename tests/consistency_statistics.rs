@@ -327,7 +327,6 @@ fn tolerance(reference: f64, se_a: f64, se_b: f64) -> f64 {
     (2.0 * se).max(0.03 * reference.abs())
 }
 
-#[test]
 fn same_scene_same_statistics() {
     let Some(venv) = lammps_venv("consistency_statistics") else {
         return;
@@ -440,4 +439,10 @@ fn same_scene_same_statistics() {
         t0.elapsed().as_secs_f64()
     );
     assert!(failures.is_empty(), "engines disagree: {failures:?}");
+}
+
+fn main() {
+    lammps_support::run_checks(&[
+        ("same_scene_same_statistics", same_scene_same_statistics),
+    ]);
 }

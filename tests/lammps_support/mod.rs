@@ -160,3 +160,31 @@ pub fn read_dump(path: &Path) -> Vec<Frame> {
     };
     parse_dump(&text)
 }
+
+/// `main` of a check built with `harness = false` (Cargo.toml), so that what it measures is
+/// printed in every run, passing or not, instead of being captured by the test harness.
+/// Honours what `cargo test` and `cargo nextest` pass: a name filter (substring, as libtest),
+/// `--exact`, and `--list` (one `name: test` line per check). A failing check panics and the
+/// process exits non-zero.
+pub fn run_checks(checks: &[(&str, fn())]) {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let exact = args.iter().any(|a| a == "--exact");
+    let filters: Vec<&String> = args.iter().filter(|a| !a.starts_with('-')).collect();
+    let selected = |name: &str| {
+        filters.is_empty()
+            || filters
+                .iter()
+                .any(|f| if exact { name == *f } else { name.contains(f.as_str()) })
+    };
+    if args.iter().any(|a| a == "--list") {
+        for (name, _) in checks.iter().filter(|(n, _)| selected(n)) {
+            println!("{name}: test");
+        }
+        return;
+    }
+    for (name, check) in checks.iter().filter(|(n, _)| selected(n)) {
+        eprintln!("check {name} ...");
+        check();
+        eprintln!("check {name} ... ok");
+    }
+}
