@@ -556,7 +556,13 @@ fn perturbed_kt_fails_the_force_comparison() {
 
 fn main() {
     lammps_support::run_checks(&[
-        ("same_configuration_same_forces_and_trajectory", same_configuration_same_forces_and_trajectory),
-        ("perturbed_kt_fails_the_force_comparison", perturbed_kt_fails_the_force_comparison),
+        (
+            "same_configuration_same_forces_and_trajectory",
+            same_configuration_same_forces_and_trajectory,
+        ),
+        (
+            "perturbed_kt_fails_the_force_comparison",
+            perturbed_kt_fails_the_force_comparison,
+        ),
     ]);
 }

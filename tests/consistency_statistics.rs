@@ -442,7 +442,5 @@ fn same_scene_same_statistics() {
 }
 
 fn main() {
-    lammps_support::run_checks(&[
-        ("same_scene_same_statistics", same_scene_same_statistics),
-    ]);
+    lammps_support::run_checks(&[("same_scene_same_statistics", same_scene_same_statistics)]);
 }

@@ -247,7 +247,14 @@ fn time_configs(
         .map(|(threads, only, name)| {
             let times = time_rust(path, *threads, *only, repeat, expect)?;
             let columns = only.map(|o| format!("id {}", o.join(" ")));
-            Ok(rust_result(name.clone(), columns, file, bytes, expect.0, &times))
+            Ok(rust_result(
+                name.clone(),
+                columns,
+                file,
+                bytes,
+                expect.0,
+                &times,
+            ))
         })
         .collect()
 }

@@ -171,7 +171,14 @@ fn run_chute(a: SimulateArgs) -> Result<()> {
     };
     let bins = depth_bins(&profile)?;
     let area = scene.l_x * scene.l_y;
-    let points = rheology_points(&bins, area, scene.particles.d_p, scene.particles.rho_p, 2, 0.5)?;
+    let points = rheology_points(
+        &bins,
+        area,
+        scene.particles.d_p,
+        scene.particles.rho_p,
+        2,
+        0.5,
+    )?;
     println!("z (cm)     I          mu         phi");
     for p in &points {
         println!("{:<10.4} {:<10.4e} {:<10.4} {:.4}", p.z, p.i, p.mu, p.phi);

@@ -193,7 +193,16 @@ impl ProfileAccumulator {
         );
         let _ = writeln!(s, "{step} {} {}", bins.len(), total);
         for (k, (b, m)) in bins.iter().enumerate() {
-            let _ = write!(s, "  {} {} {} {} {} {}", k + 1, b.z, b.count, m[0], m[1], b.density);
+            let _ = write!(
+                s,
+                "  {} {} {} {} {} {}",
+                k + 1,
+                b.z,
+                b.count,
+                m[0],
+                m[1],
+                b.density
+            );
             for v in &m[2..] {
                 let _ = write!(s, " {v}");
             }

@@ -172,9 +172,13 @@ pub fn run_checks(checks: &[(&str, fn())]) {
     let filters: Vec<&String> = args.iter().filter(|a| !a.starts_with('-')).collect();
     let selected = |name: &str| {
         filters.is_empty()
-            || filters
-                .iter()
-                .any(|f| if exact { name == *f } else { name.contains(f.as_str()) })
+            || filters.iter().any(|f| {
+                if exact {
+                    name == *f
+                } else {
+                    name.contains(f.as_str())
+                }
+            })
     };
     if args.iter().any(|a| a == "--list") {
         for (name, _) in checks.iter().filter(|(n, _)| selected(n)) {
