@@ -103,7 +103,7 @@ fn base_stays_fixed_and_the_profile_reads_back_as_rheology_points() {
         .unwrap();
     assert_eq!(frame.len(), scene.n_particles);
     assert!(frame.extra.contains_key("c_sa[3]"));
-    let AveFile::Blocks(profile) = read_ave(&dir.path().join("profile.txt")).unwrap() else {
+    let AveFile::Blocks(profile) = read_ave(dir.path().join("profile.txt")).unwrap() else {
         panic!("profile.txt is not a fix ave/chunk file");
     };
     let bins = depth_bins(&profile).unwrap();
