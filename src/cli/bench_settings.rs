@@ -470,7 +470,7 @@ pub fn rule_text(sigmas: f64) -> String {
 
 fn runs_table(runs: &[RunRow]) -> Result<polars::prelude::DataFrame> {
     let f = |g: fn(&RunRow) -> f64| runs.iter().map(g).collect::<Vec<f64>>();
-    frame(vec![
+    let mut columns = vec![
         TableColumn::Str("setting", runs.iter().map(|r| r.setting.clone()).collect()),
         TableColumn::F64("dt_over_tcol", f(|r| r.dt_over_tcol)),
         TableColumn::F64("tcol_over_dt", f(|r| 1.0 / r.dt_over_tcol)),
@@ -481,19 +481,31 @@ fn runs_table(runs: &[RunRow]) -> Result<polars::prelude::DataFrame> {
         TableColumn::F64("steps", f(|r| r.steps)),
         TableColumn::F64("wall_s", f(|r| r.wall_s)),
         TableColumn::F64("particle_steps", f(|r| r.particle_steps)),
-        TableColumn::F64("mdot_g_per_s", f(|r| r.values.mdot_g_per_s)),
-        TableColumn::F64("mdot_se", f(|r| r.values.mdot_se)),
-        TableColumn::F64("A", f(|r| r.values.a)),
-        TableColumn::F64("A_se", f(|r| r.values.a_se)),
-        TableColumn::F64("k", f(|r| r.values.k)),
-        TableColumn::F64("k_se", f(|r| r.values.k_se)),
-        TableColumn::Str("status", runs.iter().map(|r| r.status.clone()).collect()),
-    ])
+    ];
+    columns.extend(value_columns(runs.iter().map(|r| &r.values)));
+    columns.push(TableColumn::Str(
+        "status",
+        runs.iter().map(|r| r.status.clone()).collect(),
+    ));
+    frame(columns)
+}
+
+/// The columns `mdot_g_per_s, mdot_se, A, A_se, k, k_se` of both tables.
+fn value_columns<'a>(values: impl Iterator<Item = &'a Values> + Clone) -> Vec<TableColumn> {
+    let f = |g: fn(&Values) -> f64| values.clone().map(g).collect::<Vec<f64>>();
+    vec![
+        TableColumn::F64("mdot_g_per_s", f(|v| v.mdot_g_per_s)),
+        TableColumn::F64("mdot_se", f(|v| v.mdot_se)),
+        TableColumn::F64("A", f(|v| v.a)),
+        TableColumn::F64("A_se", f(|v| v.a_se)),
+        TableColumn::F64("k", f(|v| v.k)),
+        TableColumn::F64("k_se", f(|v| v.k_se)),
+    ]
 }
 
 fn settings_table(rows: &[SettingRow]) -> Result<polars::prelude::DataFrame> {
     let f = |g: fn(&SettingRow) -> f64| rows.iter().map(g).collect::<Vec<f64>>();
-    frame(vec![
+    let mut columns = vec![
         TableColumn::Str(
             "setting",
             rows.iter().map(|r| r.setting.name.clone()).collect(),
@@ -506,12 +518,9 @@ fn settings_table(rows: &[SettingRow]) -> Result<polars::prelude::DataFrame> {
         TableColumn::F64("particles", f(|r| r.particles)),
         TableColumn::F64("wall_s", f(|r| r.wall_s)),
         TableColumn::F64("particle_steps", f(|r| r.particle_steps)),
-        TableColumn::F64("mdot_g_per_s", f(|r| r.values.mdot_g_per_s)),
-        TableColumn::F64("mdot_se", f(|r| r.values.mdot_se)),
-        TableColumn::F64("A", f(|r| r.values.a)),
-        TableColumn::F64("A_se", f(|r| r.values.a_se)),
-        TableColumn::F64("k", f(|r| r.values.k)),
-        TableColumn::F64("k_se", f(|r| r.values.k_se)),
+    ];
+    columns.extend(value_columns(rows.iter().map(|r| &r.values)));
+    columns.extend([
         TableColumn::F64("d_mdot", f(|r| r.diff[0])),
         TableColumn::F64("d_A", f(|r| r.diff[1])),
         TableColumn::F64("d_k", f(|r| r.diff[2])),
@@ -523,7 +532,8 @@ fn settings_table(rows: &[SettingRow]) -> Result<polars::prelude::DataFrame> {
             rows.iter().map(|r| r.inside.to_string()).collect(),
         ),
         TableColumn::Str("status", rows.iter().map(|r| r.status.clone()).collect()),
-    ])
+    ]);
+    frame(columns)
 }
 
 fn pm(v: f64, se: f64, digits: usize) -> String {

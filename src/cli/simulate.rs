@@ -111,6 +111,19 @@ pub(crate) fn ctrl_c_flag() -> Result<Arc<AtomicBool>> {
     Ok(stop)
 }
 
+/// The progress bar of a run (steps done of the expected total), hidden with `--quiet`.
+fn step_bar(quiet: bool) -> Result<ProgressBar> {
+    let bar = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(1)
+    };
+    bar.set_style(ProgressStyle::with_template(
+        "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} steps  {msg}",
+    )?);
+    Ok(bar)
+}
+
 /// `simulate --chute`: the inclined plane on the native engine.
 fn run_chute(a: SimulateArgs) -> Result<()> {
     let scene = super::deck::chute_scene(&a.scene, a.angle)?;
@@ -119,14 +132,7 @@ fn run_chute(a: SimulateArgs) -> Result<()> {
         .with_context(|| format!("writing {}/scene.toml", a.out.display()))?;
     let stop = ctrl_c_flag()?;
     let pool = thread_pool(a.threads)?;
-    let bar = if a.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(1)
-    };
-    bar.set_style(ProgressStyle::with_template(
-        "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} steps  {msg}",
-    )?);
+    let bar = step_bar(a.quiet)?;
     let dt = scene.dt;
     let mut on_progress = |step: u64, total: u64, rate: f64| {
         bar.set_length(total);
@@ -222,14 +228,7 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     prepare_out_dir(&a.out, a.force)?;
     let stop = ctrl_c_flag()?;
     let pool = thread_pool(a.threads)?;
-    let bar = if a.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(1)
-    };
-    bar.set_style(ProgressStyle::with_template(
-        "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} steps  {msg}",
-    )?);
+    let bar = step_bar(a.quiet)?;
     let mut on_progress = |p: &Progress| {
         bar.set_length(p.estimated_steps.max(p.step));
         bar.set_position(p.step);
