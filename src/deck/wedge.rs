@@ -5,10 +5,12 @@ use std::fmt::Write as _;
 use super::DeckError;
 use crate::scene::HopperScene;
 
-/// Solid fraction assumed for the settled bed when sizing the lattice fill (a loose random
-/// packing of frictional grains, mu_p = 0.5, is about 0.58-0.60). Sizing with a low value
-/// overfills a little, which the arc cut removes.
-const PHI_SETTLED: f64 = 0.55;
+/// Solid fraction assumed for the settled bed when sizing the lattice fill: an upper estimate,
+/// because a bed denser than assumed settles below the cut arc and the run cannot start,
+/// while a surplus is only removed by the arc cut. Measured settled beds of frictional grains
+/// (mu_p = 0.5): about 0.57 at full fill height (S2 with 0.55 here settled 2.4 d_p below its
+/// target); a random close packing is about 0.64.
+const PHI_SETTLED: f64 = 0.60;
 /// The settled bed top must clear the cut arc r = r2' by this many d_p.
 const FILL_MARGIN_DP: f64 = 2.0;
 /// Lattice spacing in x and z relative to the largest diameter (room for the jitter).
