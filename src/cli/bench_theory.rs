@@ -178,6 +178,37 @@ pub fn bench(args: &BenchTheoryArgs) -> Result<BenchReport> {
     })
 }
 
+/// The measured rows as a Markdown table: law, method, rtol, max relative error of sigma_rr
+/// against the reference (Eq. 18 solved at the reference tolerance), right-hand-side
+/// evaluations and time per solve (us).
+pub fn markdown_table(report: &BenchReport) -> String {
+    let rows: Vec<Vec<String>> = report
+        .rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.law.clone(),
+                r.method.clone(),
+                format!("{:.0e}", r.rtol),
+                format!("{:.2e}", r.max_rel_error),
+                r.num_eval.map_or("-".into(), |n| n.to_string()),
+                format!("{:.1}", r.time_per_solve_us),
+            ]
+        })
+        .collect();
+    markdown(
+        &[
+            "law",
+            "method",
+            "rtol",
+            "max rel. error",
+            "RHS evals",
+            "time/solve (us)",
+        ],
+        &rows,
+    )
+}
+
 /// Runs `bench theory`.
 pub fn run(args: BenchTheoryArgs) -> Result<()> {
     let report = bench(&args)?;
@@ -197,34 +228,7 @@ pub fn run(args: BenchTheoryArgs) -> Result<()> {
         );
     }
     println!();
-    let rows: Vec<Vec<String>> = report
-        .rows
-        .iter()
-        .map(|r| {
-            vec![
-                r.law.clone(),
-                r.method.clone(),
-                format!("{:.0e}", r.rtol),
-                format!("{:.2e}", r.max_rel_error),
-                r.num_eval.map_or("-".into(), |n| n.to_string()),
-                format!("{:.1}", r.time_per_solve_us),
-            ]
-        })
-        .collect();
-    print!(
-        "{}",
-        markdown(
-            &[
-                "law",
-                "method",
-                "rtol",
-                "max rel. error",
-                "RHS evals",
-                "time/solve (us)"
-            ],
-            &rows
-        )
-    );
+    print!("{}", markdown_table(&report));
     println!(
         "\nSavage profile (Eq. 11): {:.1} ns per point",
         report.savage_ns_per_point

@@ -16,6 +16,7 @@ mod deck;
 mod inspect;
 mod plot;
 mod predict;
+mod report;
 mod scene_args;
 mod simulate;
 mod table2;
@@ -74,6 +75,9 @@ pub enum Command {
     Bench(bench::BenchCommand),
     /// The paper's figures from a folder of runs (PNG and SVG).
     Plot(plot::PlotArgs),
+    /// One report page (report.md and report.html) from a folder of runs: Table II beside
+    /// the paper's, the fitted rheology, every figure, the speed-against-error tables.
+    Report(report::ReportArgs),
     /// Render runnable LAMMPS deck folders: one scene, the whole study (--all), or the chute.
     #[command(after_help = CONVENTIONS)]
     Deck(Box<deck::DeckArgs>),
@@ -93,6 +97,7 @@ pub fn main() -> ExitCode {
         Some(Command::Deck(a)) => deck::run(*a),
         Some(Command::Simulate(a)) => simulate::run(*a),
         Some(Command::Plot(a)) => plot::run(a),
+        Some(Command::Report(a)) => report::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,11 +8,13 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use clap::Args;
 
-use super::bench_theory::{BenchTheoryArgs, bench};
+use super::bench_theory::{BenchReport, BenchTheoryArgs, bench};
 use crate::analysis::{Analysis, RunOptions, Study, StudyOptions, analyse_study};
 use crate::cg::AnalysisOptions;
 use crate::plot::work_precision::{WorkPoint, dem_settings, read_settings_csv, theory_solvers};
-use crate::plot::{Format, Made, SystemData, skip, study_figures, system_figures, write_all};
+use crate::plot::{
+    Drawn, Format, Made, SystemData, draw_all, skip, study_figures, system_figures, write_all,
+};
 use crate::scene::HopperScene;
 
 /// Arguments of `plot`.
@@ -67,14 +69,19 @@ pub(super) fn load_study(runs: &Path, threads: usize, quiet: bool) -> Result<Stu
     Ok(study)
 }
 
-/// The theory-solver work-precision figure from `bench theory`'s own measurement.
-pub(super) fn theory_work_precision() -> Made {
-    let args = BenchTheoryArgs {
+/// `bench theory`'s own measurement, as the theory-solver work-precision figure and the
+/// report's table take it (5 repeats of 10 radii: about 1 s).
+pub(super) fn theory_bench() -> Result<BenchReport> {
+    bench(&BenchTheoryArgs {
         repeats: 5,
         points: 10,
         json: false,
-    };
-    let report = bench(&args).map_err(|e| {
+    })
+}
+
+/// The theory-solver work-precision figure from `bench theory`'s measurement, or why not.
+pub(super) fn theory_work_precision(report: &Result<BenchReport>) -> Made {
+    let report = report.as_ref().map_err(|e| {
         skip(
             "work_precision_theory",
             format!("bench theory failed: {e:#}"),
@@ -103,23 +110,24 @@ pub(super) fn theory_work_precision() -> Made {
     )
 }
 
+/// The `settings.csv` the DEM work-precision figure and the report's table use: `settings`
+/// when given, else `runs`/settings.csv when it exists; `Err` says why there is none.
+pub(super) fn settings_path(settings: Option<&Path>, runs: &Path) -> Result<PathBuf, String> {
+    let default = runs.join("settings.csv");
+    match settings {
+        Some(p) => Ok(p.to_path_buf()),
+        None if default.is_file() => Ok(default),
+        None => Err(format!(
+            "no settings.csv of `hopper-fit bench settings` (give --settings FILE; {} does not exist)",
+            default.display()
+        )),
+    }
+}
+
 /// The DEM work-precision figure from a `settings.csv`, or why not.
 pub(super) fn dem_work_precision(settings: Option<&Path>, runs: &Path) -> Made {
     const NAME: &str = "work_precision_dem";
-    let default = runs.join("settings.csv");
-    let path = match settings {
-        Some(p) => p.to_path_buf(),
-        None if default.is_file() => default,
-        None => {
-            return Err(skip(
-                NAME,
-                format!(
-                    "no settings.csv of `hopper-fit bench settings` (give --settings FILE; {} does not exist)",
-                    default.display()
-                ),
-            ));
-        }
-    };
+    let path = settings_path(settings, runs).map_err(|e| skip(NAME, e))?;
     let rows = read_settings_csv(&path).map_err(|e| skip(NAME, e))?;
     dem_settings(&rows, &path.display().to_string())
 }
@@ -137,11 +145,62 @@ pub(super) fn system_views(study: &Study) -> Vec<SystemData<'_>> {
         .collect()
 }
 
-fn report_written(files: &[PathBuf], skipped: &[String], dir: &Path) {
-    println!("{} figure files written to {}", files.len(), dir.display());
-    for s in skipped {
-        println!("  {s}");
+/// The figures drawn into one folder, and the ones skipped with the reason.
+#[derive(Debug)]
+pub(super) struct FigureSet {
+    /// The folder.
+    pub dir: PathBuf,
+    /// The figures drawn.
+    pub drawn: Vec<Drawn>,
+    /// One line per figure skipped: `<stem> skipped: <what is missing>`.
+    pub skipped: Vec<String>,
+}
+
+impl FigureSet {
+    fn print(&self) {
+        let files: usize = self.drawn.iter().map(|d| d.files.len()).sum();
+        println!("{files} figure files written to {}", self.dir.display());
+        for s in &self.skipped {
+            println!("  {s}");
+        }
     }
+}
+
+/// Every figure a study supports, as `plot` writes them: each system's into `out/<system>/`,
+/// then the figures across systems and the work-precision figures into `out/` (the
+/// theory-solver one from `theory` unless it is `None`, the DEM one from [`settings_path`]).
+pub(super) fn write_study_figures(
+    study: &Study,
+    out: &Path,
+    formats: &[Format],
+    theory: Option<&Result<BenchReport>>,
+    settings: Option<&Path>,
+) -> Result<Vec<FigureSet>> {
+    let mut sets = Vec::new();
+    for s in &study.systems {
+        let dir = out.join(&s.name);
+        let (drawn, skipped) = draw_all(system_figures(&s.analysis, &s.scene), &dir, formats)
+            .with_context(|| format!("writing figures to {}", dir.display()))?;
+        sets.push(FigureSet {
+            dir,
+            drawn,
+            skipped,
+        });
+    }
+    let views = system_views(study);
+    let mut figs = study_figures(&views);
+    if let Some(t) = theory {
+        figs.push(theory_work_precision(t));
+    }
+    figs.push(dem_work_precision(settings, &study.dir));
+    let (drawn, skipped) = draw_all(figs, out, formats)
+        .with_context(|| format!("writing figures to {}", out.display()))?;
+    sets.push(FigureSet {
+        dir: out.to_path_buf(),
+        drawn,
+        skipped,
+    });
+    Ok(sets)
 }
 
 /// Writes the figures of one analysed system into `dir` and prints what was skipped.
@@ -156,32 +215,38 @@ pub(super) fn write_system_figures(
     Ok((files, skipped))
 }
 
-/// Runs `plot`.
-pub fn run(a: PlotArgs) -> Result<()> {
-    let formats = Format::parse_list(&a.format)?;
-    let study = load_study(&a.runs, a.threads, a.quiet)?;
+/// Analyses DIR, or says clearly that nothing in it could be.
+pub(super) fn load_study_checked(runs: &Path, threads: usize, quiet: bool) -> Result<Study> {
+    let study = load_study(runs, threads, quiet)?;
     if study.systems.is_empty() {
         anyhow::bail!(
             "{}: no system could be analysed (expected DIR/<system>/<seed>/dumps/...)",
-            a.runs.display()
+            runs.display()
         );
     }
-    let mut all_files = Vec::new();
-    for s in &study.systems {
-        let dir = a.out.join(&s.name);
-        let (files, skipped) = write_system_figures(&s.analysis, &s.scene, &dir, &formats)?;
-        report_written(&files, &skipped, &dir);
-        all_files.extend(files);
+    Ok(study)
+}
+
+/// Runs `plot`.
+pub fn run(a: PlotArgs) -> Result<()> {
+    let formats = Format::parse_list(&a.format)?;
+    let study = load_study_checked(&a.runs, a.threads, a.quiet)?;
+    let theory = (!a.no_bench).then(theory_bench);
+    let sets = write_study_figures(
+        &study,
+        &a.out,
+        &formats,
+        theory.as_ref(),
+        a.settings.as_deref(),
+    )?;
+    for s in &sets {
+        s.print();
     }
-    let views = system_views(&study);
-    let mut figs = study_figures(&views);
-    if !a.no_bench {
-        figs.push(theory_work_precision());
-    }
-    figs.push(dem_work_precision(a.settings.as_deref(), &a.runs));
-    let (files, skipped) = write_all(figs, &a.out, &formats)?;
-    report_written(&files, &skipped, &a.out);
-    all_files.extend(files);
-    println!("{} files in all", all_files.len());
+    let files: usize = sets
+        .iter()
+        .flat_map(|s| &s.drawn)
+        .map(|d| d.files.len())
+        .sum();
+    println!("{files} files in all");
     Ok(())
 }

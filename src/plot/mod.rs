@@ -114,19 +114,35 @@ pub fn study_figures(systems: &[SystemData]) -> Vec<Made> {
     out
 }
 
-/// Draws every figure that was made into `dir`; returns the files written and the one-line
-/// messages of the figures skipped.
-pub fn write_all(
+/// One figure drawn by [`draw_all`]: its file stem, its title and the files written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drawn {
+    /// File stem, e.g. `fig03_dndt`.
+    pub name: String,
+    /// Title printed above the panels.
+    pub title: String,
+    /// The files written, one per format, in the order of the formats asked for.
+    pub files: Vec<PathBuf>,
+}
+
+/// Draws every figure that was made into `dir`; returns the figures drawn and the one-line
+/// messages of the figures skipped (a figure that turns out to have nothing to draw is
+/// skipped, not an error).
+pub fn draw_all(
     figures: Vec<Made>,
     dir: &std::path::Path,
     formats: &[Format],
-) -> Result<(Vec<PathBuf>, Vec<String>), PlotError> {
-    let mut files = Vec::new();
+) -> Result<(Vec<Drawn>, Vec<String>), PlotError> {
+    let mut drawn = Vec::new();
     let mut skipped = Vec::new();
     for f in figures {
         match f {
             Ok(fig) => match render(&fig, dir, formats) {
-                Ok(p) => files.extend(p),
+                Ok(files) => drawn.push(Drawn {
+                    name: fig.name,
+                    title: fig.title,
+                    files,
+                }),
                 Err(PlotError::Empty(what)) => {
                     skipped.push(format!("{} skipped: nothing to draw in {what}", fig.name))
                 }
@@ -135,5 +151,16 @@ pub fn write_all(
             Err(s) => skipped.push(s.to_string()),
         }
     }
-    Ok((files, skipped))
+    Ok((drawn, skipped))
+}
+
+/// Draws every figure that was made into `dir`; returns the files written and the one-line
+/// messages of the figures skipped ([`draw_all`] without the titles).
+pub fn write_all(
+    figures: Vec<Made>,
+    dir: &std::path::Path,
+    formats: &[Format],
+) -> Result<(Vec<PathBuf>, Vec<String>), PlotError> {
+    let (drawn, skipped) = draw_all(figures, dir, formats)?;
+    Ok((drawn.into_iter().flat_map(|d| d.files).collect(), skipped))
 }

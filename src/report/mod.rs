@@ -1,4 +1,5 @@
-//! Outputs people use: tables (CSV, Parquet, Markdown, JSON) and figures.
+//! Outputs people use: tables (CSV, Parquet, Markdown, JSON) and the report page.
 
+pub mod page;
 pub mod table;
 pub mod table_two;

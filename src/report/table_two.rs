@@ -256,18 +256,18 @@ impl TableTwoFromRuns {
         for r in &self.rows {
             if !r.paper_note.is_empty() {
                 s.push_str(&format!(
-                    "\n{}: no paper values ({}).",
+                    "\n{}: no paper values ({}).\n",
                     r.system, r.paper_note
                 ));
             } else if r.scale != "full" {
                 s.push_str(&format!(
-                    "\n{}: {} scale, compared with the paper's full-scale values.",
+                    "\n{}: {} scale, compared with the paper's full-scale values.\n",
                     r.system, r.scale
                 ));
             }
         }
         for f in &self.failures {
-            s.push_str(&format!("\n{}: not analysed: {}", f.system, f.error));
+            s.push_str(&format!("\n{}: not analysed: {}\n", f.system, f.error));
         }
         if let Some(r) = self.rows.first() {
             s.push_str(&format!("\nErrors: {}.\n", r.error_source));
