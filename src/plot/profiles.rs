@@ -206,9 +206,16 @@ pub fn fig08_static_bed(analysis: &Analysis, scene: &HopperScene) -> Made {
         Mark::LineCircle,
         0,
     ));
-    let mut k = XyPanel::new("(c) k", Axis::linear(label::R), Axis::linear(label::K)).with(
-        profile_series("static bed", avg, |m| &m.stress_ratio, Mark::LineCircle, 0),
-    );
+    // Lower left: the static k rises toward the free surface, under an upper-right legend.
+    let mut k = XyPanel::new("(c) k", Axis::linear(label::R), Axis::linear(label::K))
+        .with(profile_series(
+            "static bed",
+            avg,
+            |m| &m.stress_ratio,
+            Mark::LineCircle,
+            0,
+        ))
+        .legend_at(LegendAt::LowerLeft);
     if let Some((k_fit, model)) = static_theory(avg, scene, r2) {
         sigma = sigma.with(Series::curve(
             &format!("Eq. 20 (Savage static, k = {k_fit:.2})"),
@@ -235,7 +242,8 @@ pub fn fig08_static_bed(analysis: &Analysis, scene: &HopperScene) -> Made {
             Mark::LineCircle,
             0,
         ))
-        .legend_at(LegendAt::LowerRight);
+        // Lower left: phi falls to 0 at the free surface, at the lower right.
+        .legend_at(LegendAt::LowerLeft);
     Ok(Figure::new(
         NAME,
         &format!(
@@ -326,7 +334,8 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
                 Mark::Dashed,
                 1,
             ))
-            .legend_at(LegendAt::LowerRight),
+            // Lower left: the free-surface points fall to phi = 0 at the lower right.
+            .legend_at(LegendAt::LowerLeft),
     ));
     panels.push(Panel::Xy(
         XyPanel::new(
@@ -401,8 +410,12 @@ pub fn fig14_mu_i_vs_data(systems: &[SystemData]) -> Made {
             Axis::linear(label::R),
             Axis::linear(axis),
         );
-        if q <= 1 {
-            p = p.legend_at(LegendAt::LowerRight);
+        // v_r: lower right is free; phi: the free-surface points fall to 0 at the lower
+        // right, so lower left.
+        match q {
+            0 => p = p.legend_at(LegendAt::LowerRight),
+            1 => p = p.legend_at(LegendAt::LowerLeft),
+            _ => {}
         }
         for (i, s) in with.iter().enumerate() {
             let a = s.analysis;

@@ -283,7 +283,7 @@ pub fn fig13_mu_i_variants(analysis: &Analysis, scene: &HopperScene) -> Made {
                 model.pure_friction().approximate(&radii, APPROX_TOL).ok(),
             ),
             (
-                "no inertia (Eq. 18)",
+                "no inertia (Eq. 18, A = 0)",
                 Mark::Line,
                 model
                     .without_inertia()
@@ -296,6 +296,23 @@ pub fn fig13_mu_i_variants(analysis: &Analysis, scene: &HopperScene) -> Made {
             if let Some(pts) = pts {
                 p = p.with(Series::new(name, &radii, &sig(&pts), mark, k));
             }
+        }
+        // Headroom above the curves for the five-line legend, which would otherwise cover the
+        // curves' maxima in the middle of the hopper.
+        let top = p
+            .series
+            .iter()
+            .flat_map(|s| {
+                let e = s.y_err.as_deref();
+                s.points
+                    .iter()
+                    .enumerate()
+                    .map(move |(i, q)| q[1] + e.and_then(|e| e.get(i)).copied().unwrap_or(0.0))
+            })
+            .filter(|v| v.is_finite())
+            .fold(0.0, f64::max);
+        if top > 0.0 {
+            p.y = p.y.with_range(0.0, 1.45 * top);
         }
         panels.push(Panel::Xy(p));
     }
