@@ -287,7 +287,7 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
     let mut v = XyPanel::new("(a) v_r", Axis::linear(label::R), Axis::linear(label::V_R))
         .with(data(|m| &m.v_r))
         .with(Series::curve(
-            &format!("μ-I: -A/r, A = {a_fit:.1} (fitted)"),
+            &format!("μ-I: -A/r, A = {a_fit:.1} cm²/s (fitted)"),
             r1,
             r2,
             100,
@@ -298,7 +298,7 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
         .legend_at(LegendAt::LowerRight);
     if let Some(a_sav) = s.a_savage {
         v = v.with(Series::curve(
-            &format!("Savage: A = {a_sav:.1} (Eq. 8)"),
+            &format!("Savage: A = {a_sav:.1} cm²/s (Eq. 8)"),
             r1,
             r2,
             100,
@@ -375,7 +375,9 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
                 &[k_fit, k_fit],
                 Mark::Dashed,
                 1,
-            )),
+            ))
+            // Lower left: the mu-I k rises steeply at the free surface, at the upper right.
+            .legend_at(LegendAt::LowerLeft),
     ));
     Ok(Figure::new(
         NAME,
@@ -411,10 +413,10 @@ pub fn fig14_mu_i_vs_data(systems: &[SystemData]) -> Made {
             Axis::linear(axis),
         );
         // v_r: lower right is free; phi: the free-surface points fall to 0 at the lower
-        // right, so lower left.
+        // right, and the mu-I k rises steeply there at the top, so lower left for both.
         match q {
             0 => p = p.legend_at(LegendAt::LowerRight),
-            1 => p = p.legend_at(LegendAt::LowerLeft),
+            1 | 3 => p = p.legend_at(LegendAt::LowerLeft),
             _ => {}
         }
         for (i, s) in with.iter().enumerate() {
