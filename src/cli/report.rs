@@ -157,7 +157,7 @@ pub fn run(a: ReportArgs) -> Result<()> {
         table_two: &table_two,
         figures,
         skipped,
-        settings: settings_table(a.settings.as_deref(), &a.runs),
+        settings: settings_table(a.settings.as_deref(), &study.dir),
         theory,
     };
     let md = page.markdown();
