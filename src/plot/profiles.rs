@@ -206,9 +206,16 @@ pub fn fig08_static_bed(analysis: &Analysis, scene: &HopperScene) -> Made {
         Mark::LineCircle,
         0,
     ));
-    let mut k = XyPanel::new("(c) k", Axis::linear(label::R), Axis::linear(label::K)).with(
-        profile_series("static bed", avg, |m| &m.stress_ratio, Mark::LineCircle, 0),
-    );
+    // Lower left: the static k rises toward the free surface, under an upper-right legend.
+    let mut k = XyPanel::new("(c) k", Axis::linear(label::R), Axis::linear(label::K))
+        .with(profile_series(
+            "static bed",
+            avg,
+            |m| &m.stress_ratio,
+            Mark::LineCircle,
+            0,
+        ))
+        .legend_at(LegendAt::LowerLeft);
     if let Some((k_fit, model)) = static_theory(avg, scene, r2) {
         sigma = sigma.with(Series::curve(
             &format!("Eq. 20 (Savage static, k = {k_fit:.2})"),
@@ -235,7 +242,8 @@ pub fn fig08_static_bed(analysis: &Analysis, scene: &HopperScene) -> Made {
             Mark::LineCircle,
             0,
         ))
-        .legend_at(LegendAt::LowerRight);
+        // Lower left: phi falls to 0 at the free surface, at the lower right.
+        .legend_at(LegendAt::LowerLeft);
     Ok(Figure::new(
         NAME,
         &format!(
@@ -279,7 +287,7 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
     let mut v = XyPanel::new("(a) v_r", Axis::linear(label::R), Axis::linear(label::V_R))
         .with(data(|m| &m.v_r))
         .with(Series::curve(
-            &format!("μ-I: -A/r, A = {a_fit:.1} (fitted)"),
+            &format!("μ-I: -A/r, A = {a_fit:.1} cm²/s (fitted)"),
             r1,
             r2,
             100,
@@ -290,7 +298,7 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
         .legend_at(LegendAt::LowerRight);
     if let Some(a_sav) = s.a_savage {
         v = v.with(Series::curve(
-            &format!("Savage: A = {a_sav:.1} (Eq. 8)"),
+            &format!("Savage: A = {a_sav:.1} cm²/s (Eq. 8)"),
             r1,
             r2,
             100,
@@ -326,7 +334,8 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
                 Mark::Dashed,
                 1,
             ))
-            .legend_at(LegendAt::LowerRight),
+            // Lower left: the free-surface points fall to phi = 0 at the lower right.
+            .legend_at(LegendAt::LowerLeft),
     ));
     panels.push(Panel::Xy(
         XyPanel::new(
@@ -366,7 +375,9 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
                 &[k_fit, k_fit],
                 Mark::Dashed,
                 1,
-            )),
+            ))
+            // Lower left: the mu-I k rises steeply at the free surface, at the upper right.
+            .legend_at(LegendAt::LowerLeft),
     ));
     Ok(Figure::new(
         NAME,
@@ -401,8 +412,12 @@ pub fn fig14_mu_i_vs_data(systems: &[SystemData]) -> Made {
             Axis::linear(label::R),
             Axis::linear(axis),
         );
-        if q <= 1 {
-            p = p.legend_at(LegendAt::LowerRight);
+        // v_r: lower right is free; phi: the free-surface points fall to 0 at the lower
+        // right, and the mu-I k rises steeply there at the top, so lower left for both.
+        match q {
+            0 => p = p.legend_at(LegendAt::LowerRight),
+            1 | 3 => p = p.legend_at(LegendAt::LowerLeft),
+            _ => {}
         }
         for (i, s) in with.iter().enumerate() {
             let a = s.analysis;
