@@ -140,7 +140,7 @@ fn assert_inside(f: &Frame, p: &WedgeParams) {
             f.step
         );
         assert!(
-            x.hypot(z) < p.r_cut + p.d_p,
+            x.hypot(z) < p.r_cut + p.grains.d_p,
             "step {}: grain above the cut",
             f.step
         );
@@ -203,7 +203,7 @@ fn check_lammps_run(out: &str, scene: &HopperScene, p: &WedgeParams, dir: &Path)
             if !later.contains(&(row[iid] as u64)) {
                 gone += 1;
                 assert!(
-                    row[iz] < p.z_exit + 3.0 * p.d_p,
+                    row[iz] < p.z_exit + 3.0 * p.grains.d_p,
                     "grain {} vanished from z = {} (orifice at {})",
                     row[iid],
                     row[iz],

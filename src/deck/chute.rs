@@ -3,7 +3,19 @@
 use std::fmt::Write as _;
 
 use super::DeckError;
+use super::grains::{GrainNotes, GrainParams};
 use crate::scene::{ChuteScene, WallParams};
+
+/// Wording of the grain lines of the chute's `params.in`.
+const NOTES: GrainNotes = GrainNotes {
+    d_p: "mean diameter (cm)",
+    kn: "normal stiffness (dyn/cm)",
+    gamma_n: "normal damping (1/s)",
+    mu_p: "particle friction",
+    kn_wall: "wall stiffness (unused: no walls)",
+    gamma_n_wall: "wall damping (unused: no walls)",
+    g: "gravity (cm/s^2)",
+};
 
 /// Every number `chute.in` reads from `params.in`, in CGS.
 ///
@@ -12,30 +24,9 @@ use crate::scene::{ChuteScene, WallParams};
 /// as many layers as `n_particles` needs, the surplus of the last layer deleted at random.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChuteParams {
-    /// Random seed.
-    pub seed: u64,
-    /// Mean diameter (cm).
-    pub d_p: f64,
-    /// Smallest diameter (cm).
-    pub d_min: f64,
-    /// Largest diameter (cm).
-    pub d_max: f64,
-    /// Particle density (g/cm^3).
-    pub rho_p: f64,
-    /// Normal stiffness (dyn/cm).
-    pub kn: f64,
-    /// Normal damping (1/s).
-    pub gamma_n: f64,
-    /// Particle friction.
-    pub mu_p: f64,
-    /// Wall stiffness (dyn/cm); `contact.in` defines the wall fix, the chute has no walls.
-    pub kn_wall: f64,
-    /// Wall damping (1/s).
-    pub gamma_n_wall: f64,
-    /// Time step (s).
-    pub dt: f64,
-    /// Gravity magnitude (cm/s^2).
-    pub g: f64,
+    /// Grains, contact law, time step and gravity; `contact.in` reads the wall entries for its
+    /// wall fix, which the chute (no walls) never uses.
+    pub grains: GrainParams,
     /// Inclination nu (degrees).
     pub angle_deg: f64,
     /// sin(nu).
@@ -90,7 +81,7 @@ impl ChuteParams {
     pub fn from_scene(c: &ChuteScene) -> Result<Self, DeckError> {
         c.contact.validate()?;
         c.particles.validate()?;
-        let (d_min, d_max) = c.particles.diameter_range();
+        let d_max = c.particles.diameter_range().1;
         let d_p = c.particles.d_p;
         if c.l_x < 1.05 * d_max || c.l_y < 1.05 * d_max || c.n_particles == 0 {
             return Err(DeckError::Geometry(format!(
@@ -123,18 +114,7 @@ impl ChuteParams {
         let wall = WallParams::for_restitution(c.contact.kn, mass, 0.88);
         let nu = c.angle_deg.to_radians();
         Ok(Self {
-            seed: c.seed.max(1),
-            d_p,
-            d_min,
-            d_max,
-            rho_p: c.particles.rho_p,
-            kn: c.contact.kn,
-            gamma_n: c.contact.gamma_n,
-            mu_p: c.contact.mu_p,
-            kn_wall: wall.kn,
-            gamma_n_wall: wall.gamma_n,
-            dt,
-            g: c.g,
+            grains: GrainParams::new(c.seed, &c.particles, &c.contact, &wall, dt, c.g),
             angle_deg: c.angle_deg,
             sin_nu: nu.sin(),
             cos_nu: nu.cos(),
@@ -183,26 +163,7 @@ impl ChuteParams {
         };
         let f = |x: f64| format!("{x:.10e}");
         let i = |n: u64| n.to_string();
-        var("seed", i(self.seed), "random seed");
-        var("dp", f(self.d_p), "mean diameter (cm)");
-        var("d_min", f(self.d_min), "smallest diameter (cm)");
-        var("d_max", f(self.d_max), "largest diameter (cm)");
-        var("rho_p", f(self.rho_p), "particle density (g/cm^3)");
-        var("kn", f(self.kn), "normal stiffness (dyn/cm)");
-        var("gamma_n", f(self.gamma_n), "normal damping (1/s)");
-        var("mu_p", f(self.mu_p), "particle friction");
-        var(
-            "kn_wall",
-            f(self.kn_wall),
-            "wall stiffness (unused: no walls)",
-        );
-        var(
-            "gamma_n_wall",
-            f(self.gamma_n_wall),
-            "wall damping (unused: no walls)",
-        );
-        var("dt", f(self.dt), "time step (s)");
-        var("g", f(self.g), "gravity (cm/s^2)");
+        self.grains.render_into(&NOTES, f, &mut var);
         var("angle", f(self.angle_deg), "inclination nu (degrees)");
         var("sin_nu", f(self.sin_nu), "sin(nu)");
         var("cos_nu", f(self.cos_nu), "cos(nu)");
@@ -240,8 +201,8 @@ mod tests {
             * ((p.z_flow_hi - p.z_flow_lo) / p.a_fz).round() as u64;
         assert_eq!(sites - p.n_extra, 6000);
         assert_eq!(p.n_base(), 200);
-        assert!((p.a_bx - 0.1).abs() < 1e-12 && p.a_fx >= 1.05 * p.d_max);
-        assert!(p.z_flow_lo > 1.5 * p.d_p && p.z_hi >= 6.0);
+        assert!((p.a_bx - 0.1).abs() < 1e-12 && p.a_fx >= 1.05 * p.grains.d_max);
+        assert!(p.z_flow_lo > 1.5 * p.grains.d_p && p.z_hi >= 6.0);
         assert!((p.sin_nu - 22f64.to_radians().sin()).abs() < 1e-15);
     }
 

@@ -5,6 +5,7 @@
 //! `lmp -in wedge.in` or `mpirun -np N lmp -in wedge.in`.
 
 mod chute;
+mod grains;
 mod study;
 mod wedge;
 
@@ -14,6 +15,7 @@ use std::path::{Path, PathBuf};
 use thiserror::Error;
 
 pub use chute::ChuteParams;
+pub use grains::{GrainNotes, GrainParams};
 pub use study::{StudyJob, write_study};
 pub use wedge::WedgeParams;
 

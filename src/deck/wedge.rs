@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 
 use super::DeckError;
+use super::grains::{GrainNotes, GrainParams};
 use crate::scene::HopperScene;
 
 /// Solid fraction assumed for the settled bed when sizing the lattice fill (a loose random
@@ -19,6 +20,17 @@ const DELETE_BELOW_EXIT_DP: f64 = 2.0;
 /// grain that reaches it is a lost atom, and the run stops with an error).
 const BOX_BELOW_EXIT_DP: f64 = 4.0;
 
+/// Wording of the grain lines of the wedge's `params.in`.
+const NOTES: GrainNotes = GrainNotes {
+    d_p: "mean diameter d_p (cm)",
+    kn: "normal stiffness k_n (dyn/cm)",
+    gamma_n: "normal damping gamma_n (1/s), times m_eff",
+    mu_p: "particle friction mu_p",
+    kn_wall: "wall stiffness (dyn/cm)",
+    gamma_n_wall: "wall damping (1/s), times m (e = 0.88)",
+    g: "radial gravity (cm/s^2)",
+};
+
 /// Every number `wedge.in` reads from `params.in`, in CGS (cm, g, s, dyn).
 ///
 /// The first block is the scene itself (paper Table I and Sec. III); the rest is derived:
@@ -26,30 +38,9 @@ const BOX_BELOW_EXIT_DP: f64 = 4.0;
 /// fill, the box, and the phase lengths of [`crate::scene::Protocol`] in steps.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WedgeParams {
-    /// Random seed (diameters, lattice jitter, evaporation order).
-    pub seed: u64,
-    /// Mean diameter d_p (cm).
-    pub d_p: f64,
-    /// Smallest diameter d_p (1 - polydispersity) (cm).
-    pub d_min: f64,
-    /// Largest diameter d_p (1 + polydispersity) (cm).
-    pub d_max: f64,
-    /// Particle density rho_p (g/cm^3).
-    pub rho_p: f64,
-    /// Normal stiffness k_n (dyn/cm).
-    pub kn: f64,
-    /// Normal damping gamma_n (1/s), multiplied by m_eff = m_i m_j / (m_i + m_j).
-    pub gamma_n: f64,
-    /// Particle friction mu_p.
-    pub mu_p: f64,
-    /// Wall stiffness (dyn/cm).
-    pub kn_wall: f64,
-    /// Wall damping (1/s), multiplied by m_eff = m (infinitely heavy wall).
-    pub gamma_n_wall: f64,
-    /// Time step (s).
-    pub dt: f64,
-    /// Gravity (cm/s^2), radial toward the apex.
-    pub g: f64,
+    /// Grains, contact law, walls (`scene.wall`), time step and gravity, radial toward the
+    /// apex.
+    pub grains: GrainParams,
     /// Orifice width d0 (cm).
     pub d0: f64,
     /// Full wedge angle theta_w (degrees).
@@ -137,7 +128,7 @@ impl WedgeParams {
         let pr = &scene.protocol;
         let half = 0.5 * g.theta_w();
         let (sin_a, cos_a, tan_a) = (half.sin(), half.cos(), half.tan());
-        let (d_min, d_max) = p.diameter_range();
+        let d_max = p.diameter_range().1;
         let d_p = p.d_p;
         let r1 = g.r1();
         let z_exit = g.exit_z();
@@ -181,18 +172,7 @@ impl WedgeParams {
 
         let dt = scene.dt;
         Ok(Self {
-            seed: scene.seed.max(1),
-            d_p,
-            d_min,
-            d_max,
-            rho_p: p.rho_p,
-            kn: scene.contact.kn,
-            gamma_n: scene.contact.gamma_n,
-            mu_p: scene.contact.mu_p,
-            kn_wall: scene.wall.kn,
-            gamma_n_wall: scene.wall.gamma_n,
-            dt,
-            g: scene.g,
+            grains: GrainParams::new(scene.seed, p, &scene.contact, &scene.wall, dt, scene.g),
             d0: g.d0,
             theta_w_deg: g.theta_w_deg,
             cos_a,
@@ -268,26 +248,7 @@ impl WedgeParams {
         // engines run the same contact law (tests/consistency_forces.rs).
         let f = |x: f64| format!("{x:.16e}");
         let i = |n: u64| n.to_string();
-        var("seed", i(self.seed), "random seed");
-        var("dp", f(self.d_p), "mean diameter d_p (cm)");
-        var("d_min", f(self.d_min), "smallest diameter (cm)");
-        var("d_max", f(self.d_max), "largest diameter (cm)");
-        var("rho_p", f(self.rho_p), "particle density (g/cm^3)");
-        var("kn", f(self.kn), "normal stiffness k_n (dyn/cm)");
-        var(
-            "gamma_n",
-            f(self.gamma_n),
-            "normal damping gamma_n (1/s), times m_eff",
-        );
-        var("mu_p", f(self.mu_p), "particle friction mu_p");
-        var("kn_wall", f(self.kn_wall), "wall stiffness (dyn/cm)");
-        var(
-            "gamma_n_wall",
-            f(self.gamma_n_wall),
-            "wall damping (1/s), times m (e = 0.88)",
-        );
-        var("dt", f(self.dt), "time step (s)");
-        var("g", f(self.g), "radial gravity (cm/s^2)");
+        self.grains.render_into(&NOTES, f, &mut var);
         var("d0", f(self.d0), "orifice width d0 (cm)");
         var("theta_w", f(self.theta_w_deg), "full wedge angle (degrees)");
         var("cos_a", f(self.cos_a), "cos(theta_w/2)");
@@ -395,7 +356,7 @@ mod tests {
             let p = WedgeParams::from_scene(&s).unwrap();
             let n = s.geometry.l_y / p.a_y;
             assert!((n - n.round()).abs() < 1e-9, "{scale:?}: L_y / a_y = {n}");
-            assert!(p.a_y >= p.d_max && p.a_x - 2.0 * p.jitter >= p.d_max);
+            assert!(p.a_y >= p.grains.d_max && p.a_x - 2.0 * p.jitter >= p.grains.d_max);
         }
     }
 
@@ -405,7 +366,7 @@ mod tests {
             let s = system(name).unwrap();
             let p = WedgeParams::from_scene(&s).unwrap();
             assert!(
-                p.z_fill_hi > p.r_cut + p.d_p,
+                p.z_fill_hi > p.r_cut + p.grains.d_p,
                 "{name}: fill top {}",
                 p.z_fill_hi
             );

@@ -52,14 +52,14 @@ pub fn chute_particles(scene: &ChuteScene, p: &ChuteParams) -> Particles {
     for ix in 0..nb[0] {
         for iy in 0..nb[1] {
             // displace_atoms random 0 0 0.4999 d_p around the layer at z = d_p / 2.
-            let dz = 0.4999 * p.d_p * (2.0 * rng.random::<f64>() - 1.0);
+            let dz = 0.4999 * p.grains.d_p * (2.0 * rng.random::<f64>() - 1.0);
             let x = [
                 (ix as f64 + 0.5) * p.a_bx,
                 (iy as f64 + 0.5) * p.a_by,
-                0.5 * p.d_p + dz,
+                0.5 * p.grains.d_p + dz,
             ];
             id += 1;
-            out.push_sphere(id, x, 0.5 * p.d_p, rho);
+            out.push_sphere(id, x, 0.5 * p.grains.d_p, rho);
             let last = out.len() - 1;
             out.fixed[last] = true;
         }
@@ -87,7 +87,7 @@ pub fn chute_particles(scene: &ChuteScene, p: &ChuteParams) -> Particles {
         keep[k] = false;
     }
     for (x, _) in sites.into_iter().zip(keep).filter(|(_, k)| *k) {
-        let d = p.d_min + (p.d_max - p.d_min) * rng.random::<f64>();
+        let d = p.grains.d_min + (p.grains.d_max - p.grains.d_min) * rng.random::<f64>();
         id += 1;
         out.push_sphere(id, x, 0.5 * d, rho);
     }
@@ -301,7 +301,7 @@ impl<'a> ChuteRun<'a> {
         let area = p.l_x * p.l_y;
         let n_flow = self.engine.particle_frame().len();
         let n_all = self.engine.len();
-        let mut acc = ProfileAccumulator::new(p.d_p, p.z_hi);
+        let mut acc = ProfileAccumulator::new(p.grains.d_p, p.z_hi);
         let mut frames = 0;
         let mut first_stress_step = None;
         let mut interrupted = false;
