@@ -124,14 +124,9 @@ fn report_of_the_reference_run() {
         err.contains(&out.display().to_string()) && err.contains("--force"),
         "{err}"
     );
-    let csv = tmp.path().join("settings.csv");
-    std::fs::write(
-        &csv,
-        "setting,status,wall_s,mdot_g_per_s,mdot_se,A,A_se,k,k_se\n\
-         base,ok,100,30.0,0.5,10.0,0.2,1.80,0.04\n\
-         dt25,ok,50,30.4,0.6,10.1,0.2,1.82,0.05\n",
-    )
-    .unwrap();
+    // The committed speed-against-error sweep of the native DEM (hopper-fit bench settings).
+    let csv = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reference_data/native/S2-ci-settings/settings.csv");
     let forced = report(
         &out,
         &["--force", "--no-bench", "--settings", csv.to_str().unwrap()],
@@ -142,7 +137,8 @@ fn report_of_the_reference_run() {
         String::from_utf8_lossy(&forced.stderr)
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("| dt25 | 50.0 | 30.40 +- 0.60 |"), "{md}");
+    assert!(md.contains("| dt25 | 122.1 | 25.35 +- 0.38 |"), "{md}");
+    assert!(md.contains("| kn0.1 |"), "{md}");
     assert!(md.contains("Not measured: left out (--no-bench)"), "{md}");
     check_png(&out.join("figures/work_precision_dem.png"));
 }

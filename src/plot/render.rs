@@ -237,18 +237,19 @@ where
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
     let (xlog, ylog) = (p.x.log, p.y.log);
+    let (xspan, yspan) = (x1 - x0, y1 - y0);
     let xf = move |v: &f64| {
         if xlog {
             style::log_tick(*v)
         } else {
-            style::tick(*v)
+            style::tick_on(*v, xspan)
         }
     };
     let yf = move |v: &f64| {
         if ylog {
             style::log_tick(*v)
         } else {
-            style::tick(*v)
+            style::tick_on(*v, yspan)
         }
     };
     chart

@@ -202,7 +202,20 @@ pub fn log_tick(v: f64) -> String {
             format!("1e{k}")
         }
     } else {
-        tick(10f64.powf(v))
+        // Between decades the label is the value at the tick to 3 significant digits.
+        let x = 10f64.powf(v);
+        let digits = (2 - x.log10().floor() as i32).max(0) as usize;
+        tick(format!("{x:.digits$}").parse().unwrap_or(x))
+    }
+}
+
+/// Tick label of a linear axis spanning `span`: values within 1e-9 of the span of zero are
+/// zero (the tick positions are sums of steps, so zero comes out as, say, 3.5e-18).
+pub fn tick_on(v: f64, span: f64) -> String {
+    if v.abs() <= 1e-9 * span.abs() {
+        "0".into()
+    } else {
+        tick(v)
     }
 }
 
@@ -219,6 +232,12 @@ mod tests {
         assert_eq!(log_tick(-6.0), "1e-6");
         assert_eq!(log_tick(2.0), "100");
         assert_eq!(log_tick(-2.0), "0.01");
+        // Regression: a short log axis was labelled 158.5, 251.2, 398.1.
+        assert_eq!(log_tick(2.2), "158");
+        assert_eq!(log_tick(0.4), "2.51");
+        // Regression: the zero tick of a linear axis was labelled 3.5e-18.
+        assert_eq!(tick_on(3.5e-18, 0.04), "0");
+        assert_eq!(tick_on(0.01, 0.04), "0.01");
     }
 
     #[test]

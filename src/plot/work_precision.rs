@@ -77,6 +77,8 @@ pub struct SettingPoint {
     pub a: (f64, f64),
     /// k and its se.
     pub k: (f64, f64),
+    /// Thickness L_y / d_p of the setting's scene.
+    pub ly_over_dp: f64,
     /// Row status (`ok` or the error).
     pub status: String,
 }
@@ -122,6 +124,7 @@ pub fn read_settings_csv(path: &Path) -> Result<Vec<SettingPoint>, String> {
     let (setting, status) = (text("setting")?, text("status")?);
     let (wall, mdot, mdot_se) = (num("wall_s")?, num("mdot_g_per_s")?, num("mdot_se")?);
     let (a, a_se, k, k_se) = (num("A")?, num("A_se")?, num("k")?, num("k_se")?);
+    let ly = num("ly_over_dp")?;
     Ok((0..df.height())
         .map(|i| SettingPoint {
             setting: setting[i].clone(),
@@ -129,6 +132,7 @@ pub fn read_settings_csv(path: &Path) -> Result<Vec<SettingPoint>, String> {
             mdot: (mdot[i], mdot_se[i]),
             a: (a[i], a_se[i]),
             k: (k[i], k_se[i]),
+            ly_over_dp: ly[i],
             status: status[i].clone(),
         })
         .collect())
@@ -160,16 +164,26 @@ pub fn dem_settings(rows: &[SettingPoint], source: &str) -> Made {
     }
     let mut panels = Vec::new();
     let parts: [(&str, Getter); 3] = [("mdot", |r| r.mdot), ("A", |r| r.a), ("k", |r| r.k)];
+    let captions = [
+        "mdot at the base's thickness (Eq. 10)",
+        "A (Eq. 4)",
+        "k (central region)",
+    ];
     for (j, (what, get)) in parts.into_iter().enumerate() {
         let (b, b_se) = get(base);
         let mut p = XyPanel::new(
-            &format!("({}) {what}", (b'a' + j as u8) as char),
+            &format!("({}) {}", (b'a' + j as u8) as char, captions[j]),
             Axis::log("wall time per run (s)"),
             Axis::linear(&format!("({what} - {what}_base) / {what}_base (-)")),
         )
         .legend_at(LegendAt::UpperRight);
         for (i, r) in ok.iter().enumerate() {
-            let (v, se) = get(r);
+            let (mut v, mut se) = get(r);
+            if j == 0 {
+                // mdot is proportional to L_y (Eq. 10): compared at the base's thickness.
+                let scale = base.ly_over_dp / r.ly_over_dp;
+                (v, se) = (v * scale, se * scale);
+            }
             let d = (v - b) / b;
             let e = if r.setting == "base" {
                 se / b

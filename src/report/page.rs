@@ -435,6 +435,7 @@ mod tests {
                 mdot: (30.0, 0.5),
                 a: (10.0, 0.2),
                 k: (1.8, 0.04),
+                ly_over_dp: 5.0,
                 status: "ok".into(),
             },
             SettingPoint {
@@ -443,6 +444,7 @@ mod tests {
                 mdot: (f64::NAN, f64::NAN),
                 a: (f64::NAN, f64::NAN),
                 k: (f64::NAN, f64::NAN),
+                ly_over_dp: 5.0,
                 status: "bed exploded".into(),
             },
         ];
