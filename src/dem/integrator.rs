@@ -10,19 +10,36 @@ use super::state::{Particles, SPHERE_INERTIA, add_scaled, dot};
 /// Grains per parallel chunk of the integrator.
 const CHUNK: usize = 512;
 
+/// What a half kick of `fix nve/sphere` reads: dt/2, the forces, torques, masses and radii.
+#[derive(Clone, Copy)]
+struct HalfKick<'a> {
+    dtf: f64,
+    force: &'a [[f64; 3]],
+    torque: &'a [[f64; 3]],
+    mass: &'a [f64],
+    radius: &'a [f64],
+}
+
+/// v += dt/2 F/m and omega += dt/2 T/I of grain `i` (I = 0.4 m R^2).
+#[inline(always)]
+fn kick(v: &mut [f64; 3], w: &mut [f64; 3], h: HalfKick<'_>, i: usize) {
+    let (m, r) = (h.mass[i], h.radius[i]);
+    add_scaled(v, h.dtf / m, h.force[i]);
+    add_scaled(w, h.dtf / SPHERE_INERTIA / (r * r * m), h.torque[i]);
+}
+
 /// Half kick with the current force/torque and a full drift; returns the largest squared
 /// displacement from `pos_at_build` (cm^2), for the Verlet-skin check.
 pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) -> f64 {
-    let dtf = 0.5 * dt;
-    let dtfrot = dtf / SPHERE_INERTIA;
     let n = p.len();
-    let (force, torque, mass, radius, fixed) = (
-        &p.force[..n],
-        &p.torque[..n],
-        &p.mass[..n],
-        &p.radius[..n],
-        &p.fixed[..n],
-    );
+    let half = HalfKick {
+        dtf: 0.5 * dt,
+        force: &p.force[..n],
+        torque: &p.torque[..n],
+        mass: &p.mass[..n],
+        radius: &p.radius[..n],
+    };
+    let fixed = &p.fixed[..n];
     let pos_at_build = &pos_at_build[..n];
     p.pos
         .par_chunks_mut(CHUNK)
@@ -38,13 +55,8 @@ pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) 
                 if fixed[i] {
                     continue;
                 }
-                let m = mass[i];
-                let r = radius[i];
-                let dtfm = dtf / m;
-                let dtirot = dtfrot / (r * r * m);
-                add_scaled(&mut v[k], dtfm, force[i]);
+                kick(&mut v[k], &mut w[k], half, i);
                 add_scaled(&mut x[k], dt, v[k]);
-                add_scaled(&mut w[k], dtirot, torque[i]);
                 let x0 = pos_at_build[i];
                 let d = [x[k][0] - x0[0], x[k][1] - x0[1], x[k][2] - x0[2]];
                 d2_max = d2_max.max(dot(d, d));
@@ -56,16 +68,15 @@ pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) 
 
 /// Second half kick with the new force and torque.
 pub fn final_integrate(p: &mut Particles, dt: f64) {
-    let dtf = 0.5 * dt;
-    let dtfrot = dtf / SPHERE_INERTIA;
     let n = p.len();
-    let (force, torque, mass, radius, fixed) = (
-        &p.force[..n],
-        &p.torque[..n],
-        &p.mass[..n],
-        &p.radius[..n],
-        &p.fixed[..n],
-    );
+    let half = HalfKick {
+        dtf: 0.5 * dt,
+        force: &p.force[..n],
+        torque: &p.torque[..n],
+        mass: &p.mass[..n],
+        radius: &p.radius[..n],
+    };
+    let fixed = &p.fixed[..n];
     p.vel
         .par_chunks_mut(CHUNK)
         .zip(p.omega.par_chunks_mut(CHUNK))
@@ -78,12 +89,7 @@ pub fn final_integrate(p: &mut Particles, dt: f64) {
                 if fixed[i] {
                     continue;
                 }
-                let m = mass[i];
-                let r = radius[i];
-                let dtfm = dtf / m;
-                let dtirot = dtfrot / (r * r * m);
-                add_scaled(&mut v[k], dtfm, force[i]);
-                add_scaled(&mut w[k], dtirot, torque[i]);
+                kick(&mut v[k], &mut w[k], half, i);
             }
         });
 }
