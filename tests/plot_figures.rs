@@ -77,6 +77,31 @@ fn plot_writes_every_supported_figure_of_the_reference_run() {
         + std::fs::read_dir(out.path()).unwrap().count()
         - 1;
     assert_eq!(files, 2 * (SYSTEM_FIGURES.len() + 3), "{stdout}");
+
+    // Regression: a second plot into the same folder overwrote the first without asking.
+    let again = |force: bool| {
+        let mut c = Command::new(BIN);
+        c.args([
+            "plot",
+            "--runs",
+            REFERENCE,
+            "--no-bench",
+            "--quiet",
+            "--out",
+        ])
+        .arg(out.path());
+        if force {
+            c.arg("--force");
+        }
+        c.output().unwrap()
+    };
+    let refused = again(false);
+    let err = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        !refused.status.success() && err.contains("--force") && err.contains(".png"),
+        "{err}"
+    );
+    assert!(again(true).status.success());
 }
 
 #[test]

@@ -43,6 +43,32 @@ pub struct PlotArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Overwrite the figures of an earlier `plot` in --out.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// The first PNG or SVG already in `out` or one folder below it (where `plot` writes), if any.
+fn existing_figure(out: &Path) -> Option<PathBuf> {
+    let is_figure = |p: &Path| {
+        p.is_file()
+            && p.extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("svg"))
+    };
+    let entries = |dir: &Path| -> Vec<PathBuf> {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+            .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
+            .unwrap_or_default();
+        v.sort();
+        v
+    };
+    entries(out).into_iter().find_map(|p| {
+        if p.is_dir() {
+            entries(&p).into_iter().find(|q| is_figure(q))
+        } else {
+            is_figure(&p).then_some(p)
+        }
+    })
 }
 
 /// Analyses a study folder through `analysis::study` (failed systems are reported, not
@@ -230,6 +256,14 @@ pub(super) fn load_study_checked(runs: &Path, threads: usize, quiet: bool) -> Re
 /// Runs `plot`.
 pub fn run(a: PlotArgs) -> Result<()> {
     let formats = Format::parse_list(&a.format)?;
+    if !a.force
+        && let Some(p) = existing_figure(&a.out)
+    {
+        anyhow::bail!(
+            "{} exists (a figure of an earlier plot?): choose another --out or pass --force",
+            p.display()
+        );
+    }
     let study = load_study_checked(&a.runs, a.threads, a.quiet)?;
     let theory = (!a.no_bench).then(theory_bench);
     let sets = write_study_figures(
