@@ -96,6 +96,13 @@ fn plot_writes_every_supported_figure_of_the_reference_run() {
         c.output().unwrap()
     };
     let refused = again(false);
+    // No inclined-plane runs given: Fig. 9's inclined-plane figure is named as skipped.
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.contains("fig09_inclined_plane skipped: ")),
+        "{stdout}"
+    );
     let err = String::from_utf8_lossy(&refused.stderr);
     assert!(
         !refused.status.success() && err.contains("--force") && err.contains(".png"),
@@ -139,4 +146,44 @@ fn analyze_writes_its_figures() {
         .unwrap();
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown figure format `jpeg`"));
+}
+
+#[test]
+fn plot_puts_the_committed_inclined_plane_runs_beside_the_hopper() {
+    let out = tempfile::tempdir().unwrap();
+    let chute = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/native/chute-ci");
+    let o = Command::new(BIN)
+        .args([
+            "plot",
+            "--runs",
+            REFERENCE,
+            "--no-bench",
+            "--quiet",
+            "--chute",
+        ])
+        .arg(chute.join("21"))
+        .arg(chute.join("23"))
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    check_figure(out.path(), "fig09_inclined_plane");
+    // A folder that is not a chute run is refused with its path.
+    let bad = Command::new(BIN)
+        .args([
+            "plot",
+            "--runs",
+            REFERENCE,
+            "--no-bench",
+            "--quiet",
+            "--chute",
+            REFERENCE,
+        ])
+        .arg("--out")
+        .arg(out.path().join("bad"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(!bad.status.success() && err.contains("scene.toml"), "{err}");
 }

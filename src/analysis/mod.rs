@@ -6,6 +6,7 @@
 //! coarse-graining of one run), this file (averages over runs, fits, theory against data) and
 //! [`output`] (tables and JSON).
 
+pub mod chute;
 pub mod discover;
 pub mod output;
 pub mod run;

@@ -9,8 +9,10 @@ use anyhow::{Context, Result};
 use clap::Args;
 
 use super::bench_theory::{BenchReport, BenchTheoryArgs, bench};
+use crate::analysis::chute::chute_run_points;
 use crate::analysis::{Analysis, RunOptions, Study, StudyOptions, analyse_study};
 use crate::cg::AnalysisOptions;
+use crate::fit::inclined_plane::RheologyPoint;
 use crate::plot::work_precision::{WorkPoint, dem_settings, read_settings_csv, theory_solvers};
 use crate::plot::{
     Drawn, Format, Made, SystemData, draw_all, skip, study_figures, system_figures, write_all,
@@ -43,6 +45,10 @@ pub struct PlotArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Inclined-plane run folders (scene.toml and profile.txt of `simulate --chute` or of
+    /// chute.in) whose mu(I) and phi(I) points go beside the hopper's in Fig. 9.
+    #[arg(long, num_args = 1..)]
+    pub chute: Vec<PathBuf>,
     /// Overwrite the figures of an earlier `plot` in --out.
     #[arg(long)]
     pub force: bool,
@@ -201,6 +207,7 @@ pub(super) fn write_study_figures(
     formats: &[Format],
     theory: Option<&Result<BenchReport>>,
     settings: Option<&Path>,
+    inclined: &[(String, Vec<RheologyPoint>)],
 ) -> Result<Vec<FigureSet>> {
     let mut sets = Vec::new();
     for s in &study.systems {
@@ -214,7 +221,7 @@ pub(super) fn write_study_figures(
         });
     }
     let views = system_views(study);
-    let mut figs = study_figures(&views);
+    let mut figs = study_figures(&views, inclined);
     if let Some(t) = theory {
         figs.push(theory_work_precision(t));
     }
@@ -241,6 +248,16 @@ pub(super) fn write_system_figures(
     Ok((files, skipped))
 }
 
+/// The mu(I) and phi(I) points of each inclined-plane run folder, named by its angle.
+pub(super) fn inclined_points(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<RheologyPoint>)>> {
+    dirs.iter()
+        .map(|d| {
+            let (scene, points) = chute_run_points(d)?;
+            Ok((format!("ν = {}°", scene.angle_deg), points))
+        })
+        .collect()
+}
+
 /// Analyses DIR, or says clearly that nothing in it could be.
 pub(super) fn load_study_checked(runs: &Path, threads: usize, quiet: bool) -> Result<Study> {
     let study = load_study(runs, threads, quiet)?;
@@ -264,6 +281,7 @@ pub fn run(a: PlotArgs) -> Result<()> {
             p.display()
         );
     }
+    let inclined = inclined_points(&a.chute)?;
     let study = load_study_checked(&a.runs, a.threads, a.quiet)?;
     let theory = (!a.no_bench).then(theory_bench);
     let sets = write_study_figures(
@@ -272,6 +290,7 @@ pub fn run(a: PlotArgs) -> Result<()> {
         &formats,
         theory.as_ref(),
         a.settings.as_deref(),
+        &inclined,
     )?;
     for s in &sets {
         s.print();

@@ -10,7 +10,8 @@ use clap::Args;
 
 use super::bench_theory::markdown_table;
 use super::plot::{
-    FigureSet, load_study_checked, settings_path, theory_bench, write_study_figures,
+    FigureSet, inclined_points, load_study_checked, settings_path, theory_bench,
+    write_study_figures,
 };
 use crate::plot::Format;
 use crate::plot::work_precision::read_settings_csv;
@@ -33,6 +34,9 @@ pub struct ReportArgs {
     /// and figure (default: DIR/settings.csv when it exists).
     #[arg(long)]
     pub settings: Option<PathBuf>,
+    /// Inclined-plane run folders for Fig. 9, as for `plot --chute`.
+    #[arg(long, num_args = 1..)]
+    pub chute: Vec<PathBuf>,
     /// Write into a non-empty --out (files of the same name are overwritten, others left).
     #[arg(long)]
     pub force: bool,
@@ -136,6 +140,7 @@ pub fn run(a: ReportArgs) -> Result<()> {
         &[Format::Png, Format::Svg],
         bench.as_ref(),
         a.settings.as_deref(),
+        &inclined_points(&a.chute)?,
     )?;
     let (figures, skipped) = page_figures(&sets, &a.out, &figures_dir);
     let theory = match &bench {

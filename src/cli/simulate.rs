@@ -15,7 +15,6 @@ use super::SceneArgs;
 use super::analyze::{AnalyzeArgs, analyse_inputs};
 use crate::analysis::Analysis;
 use crate::dem::{ChuteRun, DumpSink, Progress, WedgeRun, WedgeSummary};
-use crate::fit::inclined_plane::{depth_bins, rheology_points};
 use crate::scene::HopperScene;
 
 /// Arguments of `simulate`.
@@ -171,20 +170,7 @@ fn run_chute(a: SimulateArgs) -> Result<()> {
         return Ok(());
     }
     // The same path as for a LAMMPS chute run: profile.txt -> depth bins -> mu(I) points.
-    let path = a.out.join("profile.txt");
-    let crate::io::AveFile::Blocks(profile) = crate::io::read_ave(&path)? else {
-        bail!("{}: not a fix ave/chunk file", path.display());
-    };
-    let bins = depth_bins(&profile)?;
-    let area = scene.l_x * scene.l_y;
-    let points = rheology_points(
-        &bins,
-        area,
-        scene.particles.d_p,
-        scene.particles.rho_p,
-        2,
-        0.5,
-    )?;
+    let points = crate::analysis::chute::chute_points(&scene, &a.out.join("profile.txt"))?;
     println!("z (cm)     I          mu         phi");
     for p in &points {
         println!("{:<10.4} {:<10.4e} {:<10.4} {:.4}", p.z, p.i, p.mu, p.phi);

@@ -106,11 +106,25 @@ pub fn system_figures(analysis: &Analysis, scene: &HopperScene) -> Vec<Made> {
 }
 
 /// The figures across systems (Figs. 3, 5-11, 14 from the sweeps among them; Figs. 15 and 16
-/// with the paper's Table II beside them), in order.
-pub fn study_figures(systems: &[SystemData]) -> Vec<Made> {
+/// with the paper's Table II beside them; Fig. 9 (a, b) with the inclined-plane points of
+/// `inclined`, one set per run, named), in order.
+pub fn study_figures(
+    systems: &[SystemData],
+    inclined: &[(String, Vec<crate::fit::inclined_plane::RheologyPoint>)],
+) -> Vec<Made> {
+    const INCLINED: &str = "fig09_inclined_plane";
     let mut out = sweep::sweep_figures(systems);
     out.push(correlation::fig15_velocity_constant(systems));
     out.push(correlation::fig16_mass_flow_rate(systems));
+    out.push(if inclined.is_empty() {
+        Err(skip(
+            INCLINED,
+            "needs inclined-plane runs (--chute DIR: the scene.toml and profile.txt of \
+             `hopper-fit simulate --chute` or of chute.in)",
+        ))
+    } else {
+        rheology::fig09_rheology(systems, INCLINED, inclined)
+    });
     out
 }
 

@@ -134,8 +134,13 @@ pub fn fig09_rheology(
     Ok(Figure::new(
         name,
         &format!(
-            "Figs. 9/10 analogue: μ and φ against I, hopper flow ({})",
-            names.join(", ")
+            "Figs. 9/10 analogue: μ and φ against I, hopper flow ({}){}",
+            names.join(", "),
+            if inclined.is_empty() {
+                ""
+            } else {
+                " and inclined plane"
+            }
         ),
         2,
         vec![Panel::Xy(mu), Panel::Xy(phi)],
