@@ -19,24 +19,22 @@ use crate::plot::{
 };
 use crate::scene::HopperScene;
 
-/// Arguments of `plot`.
+/// What `plot` and `report` read: the runs and the optional inputs of the figures.
 #[derive(Debug, Args)]
-pub struct PlotArgs {
+pub struct StudyInputs {
     /// Study folder: DIR/<system>/<seed>/ (deck or simulate layout), DIR/<system>/ holding
     /// one run, or one run folder.
     #[arg(long)]
     pub runs: PathBuf,
-    /// Output folder of the figures.
-    #[arg(long, default_value = "figures")]
-    pub out: PathBuf,
-    /// Formats, comma-separated: png, svg.
-    #[arg(long, default_value = "png,svg")]
-    pub format: String,
-    /// `settings.csv` of `hopper-fit bench settings` for the DEM work-precision figure
-    /// (default: DIR/settings.csv when it exists).
+    /// `settings.csv` of `hopper-fit bench settings` for the DEM speed-against-error figure
+    /// and table (default: DIR/settings.csv when it exists).
     #[arg(long)]
     pub settings: Option<PathBuf>,
-    /// Leave out the theory-solver work-precision figure (it times the solvers, ~1 s).
+    /// Inclined-plane run folders (scene.toml and profile.txt of `simulate --chute` or of
+    /// chute.in) whose mu(I) and phi(I) points go beside the hopper's in Fig. 9.
+    #[arg(long, num_args = 1..)]
+    pub chute: Vec<PathBuf>,
+    /// Leave out the theory-solver timings (work-precision figure and table, ~1 s).
     #[arg(long)]
     pub no_bench: bool,
     /// Parsing threads (0: all cores).
@@ -45,10 +43,20 @@ pub struct PlotArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
-    /// Inclined-plane run folders (scene.toml and profile.txt of `simulate --chute` or of
-    /// chute.in) whose mu(I) and phi(I) points go beside the hopper's in Fig. 9.
-    #[arg(long, num_args = 1..)]
-    pub chute: Vec<PathBuf>,
+}
+
+/// Arguments of `plot`.
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The runs and the figures' other inputs.
+    #[command(flatten)]
+    pub inputs: StudyInputs,
+    /// Output folder of the figures.
+    #[arg(long, default_value = "figures")]
+    pub out: PathBuf,
+    /// Formats, comma-separated: png, svg.
+    #[arg(long, default_value = "png,svg")]
+    pub format: String,
     /// Overwrite the figures of an earlier `plot` in --out.
     #[arg(long)]
     pub force: bool,
@@ -281,15 +289,16 @@ pub fn run(a: PlotArgs) -> Result<()> {
             p.display()
         );
     }
-    let inclined = inclined_points(&a.chute)?;
-    let study = load_study_checked(&a.runs, a.threads, a.quiet)?;
-    let theory = (!a.no_bench).then(theory_bench);
+    let i = &a.inputs;
+    let inclined = inclined_points(&i.chute)?;
+    let study = load_study_checked(&i.runs, i.threads, i.quiet)?;
+    let theory = (!i.no_bench).then(theory_bench);
     let sets = write_study_figures(
         &study,
         &a.out,
         &formats,
         theory.as_ref(),
-        a.settings.as_deref(),
+        i.settings.as_deref(),
         &inclined,
     )?;
     for s in &sets {

@@ -10,7 +10,7 @@ use clap::Args;
 
 use super::bench_theory::markdown_table;
 use super::plot::{
-    FigureSet, inclined_points, load_study_checked, settings_path, theory_bench,
+    FigureSet, StudyInputs, inclined_points, load_study_checked, settings_path, theory_bench,
     write_study_figures,
 };
 use crate::plot::Format;
@@ -23,32 +23,15 @@ use crate::report::table_two::table_two_from_study;
 /// Arguments of `report`.
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// Study folder, as for `plot` and `table2`: DIR/<system>/<seed>/, DIR/<system>/ holding
-    /// one run, or one run folder.
-    #[arg(long)]
-    pub runs: PathBuf,
+    /// The runs and the figures' other inputs, as for `plot`.
+    #[command(flatten)]
+    pub inputs: StudyInputs,
     /// Output folder: report.md, report.html and figures/.
     #[arg(long, default_value = "report")]
     pub out: PathBuf,
-    /// `settings.csv` of `hopper-fit bench settings` for the DEM speed-against-error table
-    /// and figure (default: DIR/settings.csv when it exists).
-    #[arg(long)]
-    pub settings: Option<PathBuf>,
-    /// Inclined-plane run folders for Fig. 9, as for `plot --chute`.
-    #[arg(long, num_args = 1..)]
-    pub chute: Vec<PathBuf>,
     /// Write into a non-empty --out (files of the same name are overwritten, others left).
     #[arg(long)]
     pub force: bool,
-    /// Leave out the theory-solver timings (table and figure, ~1 s).
-    #[arg(long)]
-    pub no_bench: bool,
-    /// Parsing threads (0: all cores).
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
 }
 
 /// A path under `base` as a relative link with `/` separators.
@@ -129,18 +112,19 @@ pub fn run(a: ReportArgs) -> Result<()> {
             a.out.display()
         );
     }
-    let study = load_study_checked(&a.runs, a.threads, a.quiet)?;
+    let i = &a.inputs;
+    let study = load_study_checked(&i.runs, i.threads, i.quiet)?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let table_two = table_two_from_study(&study)?;
-    let bench = (!a.no_bench).then(theory_bench);
+    let bench = (!i.no_bench).then(theory_bench);
     let figures_dir = a.out.join("figures");
     let sets = write_study_figures(
         &study,
         &figures_dir,
         &[Format::Png, Format::Svg],
         bench.as_ref(),
-        a.settings.as_deref(),
-        &inclined_points(&a.chute)?,
+        i.settings.as_deref(),
+        &inclined_points(&i.chute)?,
     )?;
     let (figures, skipped) = page_figures(&sets, &a.out, &figures_dir);
     let theory = match &bench {
@@ -162,7 +146,7 @@ pub fn run(a: ReportArgs) -> Result<()> {
         table_two: &table_two,
         figures,
         skipped,
-        settings: settings_table(a.settings.as_deref(), &study.dir),
+        settings: settings_table(i.settings.as_deref(), &study.dir),
         theory,
     };
     let md = page.markdown();
