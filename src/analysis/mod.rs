@@ -10,10 +10,11 @@ pub mod chute;
 pub mod discover;
 pub mod output;
 pub mod run;
+pub mod saved;
 pub mod study;
 
 use anyhow::{Context, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::cg::{
     CgError, CgFields, DeriveOptions, Layout, RunAverage, ShearRate, average_blocks, average_runs,
@@ -33,8 +34,10 @@ pub use study::{
 };
 
 /// Fitted constants and comparisons of one system, averaged over its runs. Field names of the
-/// JSON are the CLI's contract (`hopper-fit --dumps ... --json`).
-#[derive(Debug, Clone, Serialize, Default)]
+/// JSON are the CLI's contract (`hopper-fit --dumps ... --json`); a `fits.json` missing some
+/// of them (written by an older version) reads back with those empty ([`saved`]).
+#[derive(Debug, Clone, Serialize, Deserialize, Default)]
+#[serde(default)]
 pub struct Summary {
     /// Scene name.
     pub system: String,
@@ -46,6 +49,8 @@ pub struct Summary {
     pub static_frames_used: u64,
     /// Steady window of each run [t_start, t_end] (s).
     pub steady_window_s: Vec<[f64; 2]>,
+    /// Each run's count source and windows, by run folder (what Fig. 3 shades).
+    pub run_windows: Vec<RunWindows>,
     /// A of v_r = -A/r (Eq. 4), cm^2/s, fitted to the run-averaged profile.
     #[serde(rename = "A_fitted")]
     pub a_fitted: Option<f64>,
@@ -115,6 +120,19 @@ pub struct Summary {
     pub errors: Vec<String>,
     /// Non-fatal problems.
     pub warnings: Vec<String>,
+}
+
+/// One run's particle-count source and the windows detected in it.
+#[derive(Debug, Clone, Serialize, Deserialize, Default, PartialEq)]
+pub struct RunWindows {
+    /// The run's folder, as in the `run` column of `count.csv`.
+    pub run: String,
+    /// Where its N(t) came from (a file name, or "frames").
+    pub count_source: String,
+    /// Steady-discharge window [t_start, t_end] (s), if the run flows.
+    pub steady_s: Option<[f64; 2]>,
+    /// Static-bed window [t_start, t_end] (s), if there is one.
+    pub static_s: Option<[f64; 2]>,
 }
 
 /// The averaged fields with their theory predictions, for tables and figures.
@@ -251,6 +269,12 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
         if let Some((w, _)) = &r.flow {
             s.steady_window_s.push([w.t_start, w.t_end]);
         }
+        s.run_windows.push(RunWindows {
+            run: r.dir.display().to_string(),
+            count_source: r.count_source.clone(),
+            steady_s: r.flow.as_ref().map(|(w, _)| [w.t_start, w.t_end]),
+            static_s: r.static_bed.as_ref().map(|(w, ..)| [w.t_start, w.t_end]),
+        });
         s.warnings.extend(
             r.warnings
                 .iter()

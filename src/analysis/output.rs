@@ -1,5 +1,6 @@
 //! Writes an [`Analysis`] to a folder: profiles and maps as CSV and Parquet (mean and standard
-//! error per column), the count series, the theory curves, and `fits.json`.
+//! error per column), the count series, the theory curves, `fits.json` and the scene it was
+//! made with (`scene.toml`), so that the folder reads back whole ([`super::saved`]).
 
 use std::path::{Path, PathBuf};
 
@@ -7,9 +8,11 @@ use anyhow::{Context, Result, bail};
 use polars::prelude::{Column, DataFrame};
 
 use super::Analysis;
+use super::saved::SCENE_FILE;
 use crate::cg::RunAverage;
 use crate::cg::flow::count_rate;
 use crate::report::table::write_table;
+use crate::scene::HopperScene;
 
 /// The files [`write`] creates in the output folder.
 pub const OUTPUT_FILES: [&str; 11] = [
@@ -48,9 +51,18 @@ fn both(df: &mut DataFrame, dir: &Path, stem: &str) -> Result<()> {
     write_table(df, &dir.join(format!("{stem}.parquet")))
 }
 
+/// Whether `path` already holds `scene` (parsed, so formatting and comments do not count).
+fn holds_scene(path: &Path, scene: &HopperScene) -> bool {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| toml::from_str::<HopperScene>(&t).ok())
+        .is_some_and(|s| &s == scene)
+}
+
 /// Refuses to overwrite earlier results unless `force`: any of [`OUTPUT_FILES`] already in
-/// `dir` is an error naming it.
-pub fn check_writable(dir: &Path, force: bool) -> Result<()> {
+/// `dir` is an error naming it, and so is a `scene.toml` there that describes another scene
+/// (the run's own scene.toml, when `dir` is the run folder, is left as it is).
+pub fn check_writable(dir: &Path, scene: &HopperScene, force: bool) -> Result<()> {
     if force {
         return Ok(());
     }
@@ -65,12 +77,25 @@ pub fn check_writable(dir: &Path, force: bool) -> Result<()> {
             p.display()
         );
     }
+    let scene_path = dir.join(SCENE_FILE);
+    if scene_path.exists() && !holds_scene(&scene_path, scene) {
+        bail!(
+            "{} exists and describes another scene: choose another --out or pass --force",
+            scene_path.display()
+        );
+    }
     Ok(())
 }
 
-/// Writes every table and `fits.json` into `dir` (created if needed).
-pub fn write(analysis: &Analysis, dir: &Path) -> Result<()> {
+/// Writes every table, `fits.json` and `scene.toml` into `dir` (created if needed).
+pub fn write(analysis: &Analysis, scene: &HopperScene, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let scene_path = dir.join(SCENE_FILE);
+    if !holds_scene(&scene_path, scene) {
+        let text = toml::to_string(scene).context("writing the scene as TOML")?;
+        std::fs::write(&scene_path, text)
+            .with_context(|| format!("writing {}", scene_path.display()))?;
+    }
     for (avg, stem) in [
         (&analysis.profile, "profile"),
         (&analysis.map, "map"),

@@ -14,6 +14,11 @@
 //! is the run). Deck folders that have not run yet (no dumps) are skipped. The scene of a
 //! system is the `scene.toml` beside its runs; all its runs must have the same scene but for
 //! the seed.
+//!
+//! A folder without dumps that holds `fits.json` and `scene.toml` (what
+//! `hopper-fit --dumps ... --out DIR2` writes) is a system analysed earlier: it is read back
+//! ([`super::saved`]) instead of analysed, so that `DIR/<system>/` may hold either the runs
+//! of a system or its saved analysis, not both.
 
 use std::path::{Path, PathBuf};
 
@@ -22,6 +27,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::discover::{RunFiles, discover, load_scene};
 use super::run::RunOptions;
+use super::saved::{is_saved_analysis, load_saved};
 use super::{Analysis, analyse_runs};
 use crate::io::{FileKind, detect_kind};
 use crate::scene::HopperScene;
@@ -36,8 +42,11 @@ pub struct SystemRuns {
     pub name: String,
     /// The system's folder.
     pub dir: PathBuf,
-    /// Its runs (seeds), in folder order.
+    /// Its runs (seeds), in folder order; empty for a saved analysis.
     pub runs: Vec<RunFiles>,
+    /// The folder of its saved analysis (`fits.json`, tables, `scene.toml`), read back
+    /// instead of analysing runs.
+    pub saved: Option<PathBuf>,
 }
 
 /// One system of a study, analysed.
@@ -136,11 +145,23 @@ fn run_inputs(dir: &Path) -> Result<Option<Vec<String>>> {
     }))
 }
 
-/// Run folders at or below `dir`, at most `depth` levels down, with the inputs of each.
-fn find_runs(dir: &Path, depth: usize, out: &mut Vec<(PathBuf, Vec<String>)>) -> Result<()> {
+/// What a folder of a study holds.
+enum Found {
+    /// A run, with its input files.
+    Run(Vec<String>),
+    /// A saved analysis.
+    Saved,
+}
+
+/// Run folders and saved analyses at or below `dir`, at most `depth` levels down.
+fn find_runs(dir: &Path, depth: usize, out: &mut Vec<(PathBuf, Found)>) -> Result<()> {
     if let Some(inputs) = run_inputs(dir)? {
-        out.push((dir.to_path_buf(), inputs));
+        out.push((dir.to_path_buf(), Found::Run(inputs)));
         return Ok(());
+    }
+    if is_saved_analysis(dir) {
+        // Keep looking below it: runs there too would be a conflict to report, not to hide.
+        out.push((dir.to_path_buf(), Found::Saved));
     }
     if depth == 0 {
         return Ok(());
@@ -186,12 +207,13 @@ pub fn discover_study(dir: &Path) -> Result<Vec<SystemRuns>> {
     if found.is_empty() {
         bail!(
             "{}: no runs found (expected DIR/<system>/<seed>/ or DIR/<system>/ folders holding \
-             dumps/ or dump custom files, as `hopper-fit simulate --out` and the LAMMPS runner write)",
+             dumps/ or dump custom files, as `hopper-fit simulate --out` and the LAMMPS runner write, \
+             or saved analyses: fits.json and scene.toml, as `hopper-fit --dumps --out` writes)",
             dir.display()
         );
     }
     let mut systems: Vec<SystemRuns> = Vec::new();
-    for (run_dir, inputs) in found {
+    for (run_dir, what) in found {
         let rel = run_dir.strip_prefix(dir).unwrap_or(&run_dir);
         let sys_dir = match rel.components().next() {
             Some(c) => dir.join(c),
@@ -205,14 +227,35 @@ pub fn discover_study(dir: &Path) -> Result<Vec<SystemRuns>> {
             .or_else(|| sys_dir.canonicalize().ok()?.file_name().map(Into::into))
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| sys_dir.display().to_string());
-        let mut runs = discover(&inputs)
-            .with_context(|| format!("finding the files of run {}", run_dir.display()))?;
+        let (mut runs, saved) = match what {
+            Found::Run(inputs) => (
+                discover(&inputs)
+                    .with_context(|| format!("finding the files of run {}", run_dir.display()))?,
+                None,
+            ),
+            Found::Saved => (Vec::new(), Some(run_dir.clone())),
+        };
         match systems.last_mut() {
-            Some(s) if s.dir == sys_dir => s.runs.append(&mut runs),
+            Some(s) if s.dir == sys_dir => {
+                if saved.is_some() || s.saved.is_some() {
+                    bail!(
+                        "{}: holds a saved analysis ({}) beside other runs or analyses; a \
+                         system folder holds either its runs or one saved analysis",
+                        sys_dir.display(),
+                        saved
+                            .as_ref()
+                            .or(s.saved.as_ref())
+                            .unwrap_or(&run_dir)
+                            .display()
+                    );
+                }
+                s.runs.append(&mut runs)
+            }
             _ => systems.push(SystemRuns {
                 name,
                 dir: sys_dir,
                 runs,
+                saved,
             }),
         }
     }
@@ -252,8 +295,19 @@ pub fn system_scene(system: &SystemRuns) -> Result<HopperScene> {
         .with_context(|| format!("{}: no runs", system.dir.display()))
 }
 
-/// Analyses one system: every run read once, then the seeds averaged and fitted.
+/// Analyses one system: every run read once, then the seeds averaged and fitted; or, for a
+/// saved analysis, reads it back.
 pub fn analyse_system(system: &SystemRuns, opts: &RunOptions) -> Result<SystemResult> {
+    if let Some(dir) = &system.saved {
+        let (scene, analysis) =
+            load_saved(dir).with_context(|| format!("{}: reading its analysis", dir.display()))?;
+        return Ok(SystemResult {
+            name: system.name.clone(),
+            dir: system.dir.clone(),
+            scene,
+            analysis,
+        });
+    }
     let scene = system_scene(system)?;
     let analysis = analyse_runs(&system.runs, &scene, opts)
         .with_context(|| format!("{}: analysing its runs", system.dir.display()))?;

@@ -43,6 +43,24 @@ pub enum StressSource {
     None,
 }
 
+impl StressSource {
+    /// The inverse of its `Debug` text, which `fits.json` records as `stress_source`.
+    pub fn parse(text: &str) -> Option<Self> {
+        match text.trim() {
+            "Contacts" => Some(Self::Contacts),
+            "None" => Some(Self::None),
+            t => {
+                let inner = t
+                    .strip_prefix("PerAtom { prefix: \"")?
+                    .strip_suffix("\" }")?;
+                Some(Self::PerAtom {
+                    prefix: inner.to_string(),
+                })
+            }
+        }
+    }
+}
+
 /// Options of the coarse-graining.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct CgOptions {
@@ -509,4 +527,23 @@ pub fn accumulate_par<B: Binning + PartialEq>(
         out.merge(&p?)?;
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stress_source_debug_text_parses_back() {
+        for s in [
+            StressSource::Contacts,
+            StressSource::None,
+            StressSource::PerAtom {
+                prefix: "c_sa".into(),
+            },
+        ] {
+            assert_eq!(StressSource::parse(&format!("{s:?}")), Some(s));
+        }
+        assert_eq!(StressSource::parse("contacts?"), None);
+    }
 }

@@ -34,6 +34,24 @@ impl std::fmt::Display for ErrorSource {
     }
 }
 
+impl ErrorSource {
+    /// The inverse of its `Display` text (as `profile.csv`'s `se_source` column holds it).
+    pub fn parse(text: &str) -> Option<Self> {
+        let number = |s: &str| s.trim().parse::<usize>().ok();
+        if let Some(rest) = text.strip_prefix("seed-to-seed spread over ") {
+            return Some(Self::Seeds {
+                n: number(rest.strip_suffix(" runs")?)?,
+            });
+        }
+        if let Some(rest) = text.strip_prefix("time blocks of one run (") {
+            return Some(Self::TimeBlocks {
+                n: number(rest.strip_suffix(" blocks)")?)?,
+            });
+        }
+        text.starts_with("none").then_some(Self::None)
+    }
+}
+
 /// The run-averaged fields and their standard errors.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct RunAverage {
@@ -154,6 +172,19 @@ pub fn average_blocks(mean: CgFields, blocks: &[CgFields]) -> Result<RunAverage,
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn error_source_text_parses_back() {
+        for e in [
+            ErrorSource::Seeds { n: 30 },
+            ErrorSource::TimeBlocks { n: 14 },
+            ErrorSource::None,
+        ] {
+            assert_eq!(ErrorSource::parse(&e.to_string()), Some(e));
+        }
+        assert_eq!(ErrorSource::parse("seed-to-seed spread over x runs"), None);
+        assert_eq!(ErrorSource::parse(""), None);
+    }
 
     #[test]
     fn mean_and_standard_error_per_bin() {

@@ -78,7 +78,7 @@ pub(crate) fn analyse_inputs(a: &AnalyzeArgs) -> Result<Analyzed> {
             "no scene: the dumps' folders have no scene.toml; give --system S1..S31 (with overrides) or --scene FILE"
         );
     };
-    output::check_writable(&a.out, a.force)?;
+    output::check_writable(&a.out, &scene, a.force)?;
     let apex = match a.apex.as_deref() {
         Some([x, z]) => Apex { x: *x, z: *z },
         _ => Apex::default(),
@@ -92,7 +92,7 @@ pub(crate) fn analyse_inputs(a: &AnalyzeArgs) -> Result<Analyzed> {
         progress: !a.quiet && !a.json,
     };
     let analysis = analyse_runs(&runs, &scene, &opts)?;
-    output::write(&analysis, &a.out)?;
+    output::write(&analysis, &scene, &a.out)?;
     let figures = if a.figures.trim().is_empty() || a.figures.trim() == "none" {
         None
     } else {

@@ -11,25 +11,24 @@ const NAME: &str = "fig03_dndt";
 /// Half-width (s) of the local slope giving dN/dt, as in the analysis's count table.
 const RATE_HALF_SPAN_S: f64 = 0.01;
 
-fn windows(run: &RunResult) -> Vec<Span> {
-    let mut spans = Vec::new();
-    if let Some((w, _)) = &run.flow {
-        spans.push(Span {
-            label: "steady window (detected)".into(),
-            x0: w.t_start,
-            x1: w.t_end,
-            alternate: false,
-        });
-    }
-    if let Some((w, ..)) = &run.static_bed {
-        spans.push(Span {
-            label: "static-bed window".into(),
-            x0: w.t_start,
-            x1: w.t_end,
-            alternate: true,
-        });
-    }
-    spans
+/// The windows of `run` as the summary records them (so that an analysis read back from its
+/// folder shades the same windows as a fresh one).
+fn windows(analysis: &Analysis, run: &RunResult) -> Vec<Span> {
+    let name = run.dir.display().to_string();
+    let Some(w) = analysis.summary.run_windows.iter().find(|w| w.run == name) else {
+        return Vec::new();
+    };
+    let span = |label: &str, [x0, x1]: [f64; 2], alternate| Span {
+        label: label.into(),
+        x0,
+        x1,
+        alternate,
+    };
+    w.steady_s
+        .map(|x| span("steady window (detected)", x, false))
+        .into_iter()
+        .chain(w.static_s.map(|x| span("static-bed window", x, true)))
+        .collect()
 }
 
 /// Fig. 3 for one system: (a) N(t) and (b) dN/dt of each run (seed), windows shaded.
@@ -52,8 +51,8 @@ pub fn fig03_count(analysis: &Analysis) -> Made {
         Axis::linear("dN/dt (grains/s)"),
     )
     .legend_at(LegendAt::LowerLeft);
-    n.spans = windows(first);
-    rate.spans = windows(first);
+    n.spans = windows(analysis, first);
+    rate.spans = windows(analysis, first);
     for (i, r) in runs.iter().enumerate() {
         let name = run_label(r, runs.len());
         let (n_name, rate_name) = match &name {

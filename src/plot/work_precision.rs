@@ -4,10 +4,9 @@
 
 use std::path::Path;
 
-use polars::prelude::{CsvReadOptions, DataFrame, DataType, SerReader};
-
 use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, XyPanel};
 use super::{Made, skip};
+use crate::report::table::{f64_column, read_table, str_column};
 
 /// One measured case of a solver: which curve it belongs to, its cost and its error.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,42 +84,10 @@ pub struct SettingPoint {
 
 /// Reads `settings.csv`; errors name the file and the missing column.
 pub fn read_settings_csv(path: &Path) -> Result<Vec<SettingPoint>, String> {
-    let df: DataFrame = CsvReadOptions::default()
-        .with_has_header(true)
-        .try_into_reader_with_file_path(Some(path.to_path_buf()))
-        .and_then(|r| r.finish())
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    let num = |name: &str| -> Result<Vec<f64>, String> {
-        let c = df.column(name).map_err(|_| {
-            format!(
-                "{}: no column `{name}` (expected the settings.csv of `hopper-fit bench settings`)",
-                path.display()
-            )
-        })?;
-        let c = c
-            .cast(&DataType::Float64)
-            .map_err(|e| format!("{}: column `{name}`: {e}", path.display()))?;
-        let ca = c
-            .f64()
-            .map_err(|e| format!("{}: column `{name}`: {e}", path.display()))?;
-        Ok((0..ca.len())
-            .map(|i| ca.get(i).unwrap_or(f64::NAN))
-            .collect())
-    };
-    let text = |name: &str| -> Result<Vec<String>, String> {
-        let c = df
-            .column(name)
-            .map_err(|_| format!("{}: no column `{name}`", path.display()))?;
-        let c = c
-            .cast(&DataType::String)
-            .map_err(|e| format!("{}: column `{name}`: {e}", path.display()))?;
-        let ca = c
-            .str()
-            .map_err(|e| format!("{}: column `{name}`: {e}", path.display()))?;
-        Ok((0..ca.len())
-            .map(|i| ca.get(i).unwrap_or("").to_string())
-            .collect())
-    };
+    const EXPECTED: &str = "the settings.csv of `hopper-fit bench settings`";
+    let df = read_table(path).map_err(|e| format!("{e:#}"))?;
+    let num = |name: &str| f64_column(&df, name, path, EXPECTED).map_err(|e| format!("{e:#}"));
+    let text = |name: &str| str_column(&df, name, path, EXPECTED).map_err(|e| format!("{e:#}"));
     let (setting, status) = (text("setting")?, text("status")?);
     let (wall, mdot, mdot_se) = (num("wall_s")?, num("mdot_g_per_s")?, num("mdot_se")?);
     let (a, a_se, k, k_se) = (num("A")?, num("A_se")?, num("k")?, num("k_se")?);

@@ -1,10 +1,14 @@
-//! Tables out through polars: one function writes a frame in the format its file name asks for.
+//! Tables through polars: one function writes a frame in the format its file name asks for,
+//! one reads it back, and two take a named column out of it with an error naming the file.
 
 use std::fs::File;
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
-use polars::prelude::{Column, CsvWriter, DataFrame, ParquetWriter, SerWriter};
+use polars::prelude::{
+    Column, CsvReadOptions, CsvWriter, DataFrame, DataType, ParquetReader, ParquetWriter,
+    SerReader, SerWriter,
+};
 
 /// A named column of numbers or text, the building block of the tables this crate writes.
 pub enum TableColumn {
@@ -70,6 +74,68 @@ pub fn write_table(df: &mut DataFrame, path: &Path) -> Result<()> {
     }
 }
 
+/// Reads a CSV (`.csv`, with a header) or Parquet (`.parquet`) table, chosen by the extension
+/// of `path`, as [`write_table`] writes them.
+pub fn read_table(path: &Path) -> Result<DataFrame> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or_default()
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "csv" => CsvReadOptions::default()
+            .with_has_header(true)
+            .try_into_reader_with_file_path(Some(path.to_path_buf()))
+            .and_then(|r| r.finish())
+            .with_context(|| format!("reading {}", path.display())),
+        "parquet" => {
+            let file = File::open(path).with_context(|| format!("opening {}", path.display()))?;
+            ParquetReader::new(file)
+                .finish()
+                .with_context(|| format!("reading {}", path.display()))
+        }
+        other => bail!(
+            "{}: unknown table format `.{other}`; expected .csv or .parquet",
+            path.display()
+        ),
+    }
+}
+
+/// Column `name` of `df` (read from `path`) as numbers; an empty cell is NaN. The error names
+/// the file, the column and, for a missing one, what the table was expected to be.
+pub fn f64_column(df: &DataFrame, name: &str, path: &Path, expected: &str) -> Result<Vec<f64>> {
+    let c = df.column(name).map_err(|_| {
+        anyhow::anyhow!(
+            "{}: no column `{name}` (expected {expected})",
+            path.display()
+        )
+    })?;
+    let c = c
+        .cast(&DataType::Float64)
+        .with_context(|| format!("{}: column `{name}` is not numeric", path.display()))?;
+    let ca = c
+        .f64()
+        .with_context(|| format!("{}: column `{name}` is not numeric", path.display()))?;
+    Ok(ca.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+}
+
+/// Column `name` of `df` (read from `path`) as text; an empty cell is `""`.
+pub fn str_column(df: &DataFrame, name: &str, path: &Path, expected: &str) -> Result<Vec<String>> {
+    let c = df.column(name).map_err(|_| {
+        anyhow::anyhow!(
+            "{}: no column `{name}` (expected {expected})",
+            path.display()
+        )
+    })?;
+    let c = c
+        .cast(&DataType::String)
+        .with_context(|| format!("{}: column `{name}`", path.display()))?;
+    let ca = c
+        .str()
+        .with_context(|| format!("{}: column `{name}`", path.display()))?;
+    Ok(ca.iter().map(|v| v.unwrap_or("").to_string()).collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -87,5 +153,43 @@ mod tests {
         let text = std::fs::read_to_string(dir.path().join("t.csv")).unwrap();
         assert_eq!(text.lines().next().unwrap(), "r_cm,system");
         assert!(write_table(&mut df, &dir.path().join("t.xlsx")).is_err());
+    }
+
+    #[test]
+    fn tables_read_back_with_their_values() {
+        let dir = tempfile::tempdir().unwrap();
+        let values = vec![0.1, f64::NAN, -2.5e-7, 1.0 / 3.0];
+        let mut df = frame(vec![
+            TableColumn::F64("r_cm", values.clone()),
+            TableColumn::Str(
+                "system",
+                vec!["S1".into(), "".into(), "x".into(), "S2".into()],
+            ),
+        ])
+        .unwrap();
+        for name in ["t.csv", "t.parquet"] {
+            let path = dir.path().join(name);
+            write_table(&mut df, &path).unwrap();
+            let back = read_table(&path).unwrap();
+            let r = f64_column(&back, "r_cm", &path, "a test table").unwrap();
+            assert_eq!(r.len(), 4);
+            for (a, b) in r.iter().zip(&values) {
+                assert!(a == b || (a.is_nan() && b.is_nan()), "{name}: {a} vs {b}");
+            }
+            assert_eq!(str_column(&back, "system", &path, "").unwrap()[3], "S2");
+            let e = format!(
+                "{:#}",
+                f64_column(&back, "phi", &path, "a profile").unwrap_err()
+            );
+            assert!(
+                e.contains("t.") && e.contains("`phi`") && e.contains("a profile"),
+                "{e}"
+            );
+        }
+        let e = format!(
+            "{:#}",
+            read_table(&dir.path().join("none.csv")).unwrap_err()
+        );
+        assert!(e.contains("none.csv"), "{e}");
     }
 }

@@ -105,9 +105,7 @@ impl HopperScene {
     /// physics (grains, contacts, walls, dt) kept.
     pub fn at_scale(&self, scale: Scale) -> Self {
         let mut s = self.clone();
-        if let Some(h) = scale.fill_height() {
-            s.geometry.r2 = s.geometry.r1() + h;
-        }
+        s.geometry.r2 = s.geometry.r1() + scale.fill_fraction() * self.geometry.fill_height();
         if let Some(n) = scale.ly_over_dp() {
             s.geometry.l_y = n * s.particles.d_p;
         }
@@ -337,6 +335,26 @@ mod tests {
         assert!((s.geometry.fill_height() - 4.0).abs() < 1e-12);
         assert!((s.geometry.l_y - 0.5).abs() < 1e-12);
         assert!(s.cut_radius() > s.geometry.r2);
+    }
+
+    #[test]
+    fn reduced_scales_keep_the_r2_sweep_apart() {
+        // S24-S27 differ only in r2; a fixed reduced fill height made them one system.
+        let heights: Vec<f64> = ["S24", "S2", "S25", "S27"]
+            .iter()
+            .map(|n| {
+                system(n)
+                    .unwrap()
+                    .at_scale(Scale::Ci)
+                    .geometry
+                    .fill_height()
+            })
+            .collect();
+        assert!(heights.windows(2).all(|w| w[1] > w[0] + 0.5), "{heights:?}");
+        let s27 = system("S27").unwrap();
+        let full = s27.geometry.fill_height();
+        let tiny = s27.at_scale(Scale::Tiny).geometry.fill_height();
+        assert!((tiny / full - 0.25).abs() < 1e-12);
     }
 
     #[test]

@@ -9,10 +9,11 @@ pub enum Scale {
     /// (about 40 000 particles for S2).
     #[default]
     Full,
-    /// Reduced: fill height 4 cm, L_y = 5 d_p, shorter phases (about 4 000 particles for S2).
+    /// Reduced: 0.4 of the catalogued fill height (4 cm for the 10 cm of most systems),
+    /// L_y = 5 d_p, shorter phases (about 4 000 particles for S2).
     Ci,
-    /// Smallest: fill height 2.5 cm, L_y = 4 d_p, short phases (about 1 300 particles for S2);
-    /// for unit and consistency tests, not for physics.
+    /// Smallest: 0.25 of the catalogued fill height (2.5 cm), L_y = 4 d_p, short phases
+    /// (about 1 300 particles for S2); for unit and consistency tests, not for physics.
     Tiny,
 }
 
@@ -36,12 +37,13 @@ impl Scale {
         }
     }
 
-    /// Fill height r2 - r1 in cm at this scale (`None`: keep the catalogued value).
-    pub fn fill_height(&self) -> Option<f64> {
+    /// Fraction of the catalogued fill height r2 - r1 kept at this scale. A fraction rather
+    /// than a fixed height, so that the systems varying r2 (S24-S27) still differ when reduced.
+    pub fn fill_fraction(&self) -> f64 {
         match self {
-            Self::Full => None,
-            Self::Ci => Some(4.0),
-            Self::Tiny => Some(2.5),
+            Self::Full => 1.0,
+            Self::Ci => 0.4,
+            Self::Tiny => 0.25,
         }
     }
 

@@ -1,0 +1,182 @@
+//! An analysis read back from the folder [`super::output::write`] made (`fits.json`, the
+//! profile, map, static-profile, count and theory tables, `scene.toml`), so that a study
+//! analysed once (for instance on the cluster that ran it) can be plotted, reported and put
+//! into Table II without its dumps.
+//!
+//! What comes back is what the tables hold: the averaged fields with their standard errors,
+//! the fitted constants, the theory curves and each run's count series with its windows. The
+//! per-run fields and time blocks are not written, so a loaded [`Analysis`] has no
+//! [`RunResult::flow`] or block fields; nothing downstream of the averages needs them.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+
+use super::discover::load_scene;
+use super::{Analysis, RunResult, Summary};
+use crate::cg::flow::CountSeries;
+use crate::cg::{CgFields, ErrorSource, RunAverage, StressSource};
+use crate::report::table::{f64_column, read_table, str_column};
+use crate::scene::HopperScene;
+
+/// The file that marks an analysis folder.
+pub const FITS_FILE: &str = "fits.json";
+/// The scene the analysis was made with, beside it.
+pub const SCENE_FILE: &str = "scene.toml";
+
+/// Columns of the bin tables written without a standard error (bin geometry).
+const GEOMETRY: [&str; 5] = ["centre_a", "centre_b", "r", "theta", "volume"];
+
+/// Whether `dir` holds a saved analysis: `fits.json` and `scene.toml`.
+pub fn is_saved_analysis(dir: &Path) -> bool {
+    dir.join(FITS_FILE).is_file() && dir.join(SCENE_FILE).is_file()
+}
+
+/// The table `stem` in `dir`: Parquet when present (exact), else CSV; `None` when neither is.
+fn table_path(dir: &Path, stem: &str) -> Option<PathBuf> {
+    ["parquet", "csv"]
+        .iter()
+        .map(|ext| dir.join(format!("{stem}.{ext}")))
+        .find(|p| p.is_file())
+}
+
+/// A bin table (profile, map, static profile) back into its averaged fields.
+fn read_average(path: &Path, frames: u64, runs: usize) -> Result<RunAverage> {
+    const EXPECTED: &str = "a profile table of `hopper-fit --dumps --out`";
+    let df = read_table(path)?;
+    let mut mean = CgFields::with_len(df.height());
+    let mut se = CgFields::with_len(df.height());
+    mean.frames = frames;
+    se.frames = frames;
+    for ((name, m), (_, e)) in mean.columns_mut().into_iter().zip(se.columns_mut()) {
+        *m = f64_column(&df, name, path, EXPECTED)?;
+        if !GEOMETRY.contains(&name) {
+            *e = f64_column(&df, &format!("{name}_se"), path, EXPECTED)?;
+        }
+    }
+    let source = str_column(&df, "se_source", path, EXPECTED)?;
+    let text = source.first().map(String::as_str).unwrap_or("none");
+    let se_source = ErrorSource::parse(text).with_context(|| {
+        format!(
+            "{}: se_source `{text}` is not one this crate writes",
+            path.display()
+        )
+    })?;
+    Ok(RunAverage {
+        mean,
+        se,
+        runs,
+        se_source,
+    })
+}
+
+/// `theory.csv` back into rows (r, mu-I sigma_rr, phi, k_d, Savage sigma_rr).
+fn read_theory(path: &Path) -> Result<Vec<[f64; 5]>> {
+    const EXPECTED: &str = "the theory table of `hopper-fit --dumps --out`";
+    let df = read_table(path)?;
+    let cols = [
+        "r_cm",
+        "mu_i_sigma_rr",
+        "mu_i_phi",
+        "mu_i_k_d",
+        "savage_sigma_rr",
+    ]
+    .map(|c| f64_column(&df, c, path, EXPECTED));
+    let [r, s, p, k, sav] = cols;
+    let (r, s, p, k, sav) = (r?, s?, p?, k?, sav?);
+    Ok((0..r.len())
+        .map(|i| [r[i], s[i], p[i], k[i], sav[i]])
+        .collect())
+}
+
+/// `count.csv` back into one [`RunResult`] per run (count series, source and stress source;
+/// no fields), in the order the runs appear.
+fn read_counts(path: &Path, summary: &Summary) -> Result<Vec<RunResult>> {
+    const EXPECTED: &str = "the count table of `hopper-fit --dumps --out`";
+    let df = read_table(path)?;
+    let run = str_column(&df, "run", path, EXPECTED)?;
+    let t = f64_column(&df, "t_s", path, EXPECTED)?;
+    let n = f64_column(&df, "n_particles", path, EXPECTED)?;
+    let m = f64_column(&df, "mass_g", path, EXPECTED)?;
+    let stress_source = StressSource::parse(&summary.stress_source).unwrap_or(StressSource::None);
+    let mut out: Vec<RunResult> = Vec::new();
+    let mut i = 0;
+    while i < run.len() {
+        let j = (i..run.len())
+            .find(|&j| run[j] != run[i])
+            .unwrap_or(run.len());
+        let count = CountSeries::new(t[i..j].to_vec(), n[i..j].to_vec(), m[i..j].to_vec())
+            .with_context(|| format!("{}: run `{}`", path.display(), run[i]))?;
+        let count_source = summary
+            .run_windows
+            .iter()
+            .find(|w| w.run == run[i])
+            .map_or_else(|| path.display().to_string(), |w| w.count_source.clone());
+        out.push(RunResult {
+            dir: PathBuf::from(&run[i]),
+            count,
+            count_source,
+            flow: None,
+            flow_profile: None,
+            flow_profile_blocks: Vec::new(),
+            flow_map: None,
+            flow_map_blocks: Vec::new(),
+            static_bed: None,
+            frames_used: (0, 0),
+            stress_source: stress_source.clone(),
+            warnings: Vec::new(),
+        });
+        i = j;
+    }
+    Ok(out)
+}
+
+/// Reads the analysis saved in `dir` and its scene. Tables that are absent (an analysis
+/// without a static bed, or a folder where the map was left out to save space) come back as
+/// `None`; a table that is present but malformed is an error naming the file and column.
+pub fn load_saved(dir: &Path) -> Result<(HopperScene, Analysis)> {
+    if !is_saved_analysis(dir) {
+        bail!(
+            "{}: not an analysis folder (expected {FITS_FILE} and {SCENE_FILE}, as \
+             `hopper-fit --dumps ... --out DIR` writes them)",
+            dir.display()
+        );
+    }
+    let scene = load_scene(&dir.join(SCENE_FILE))?;
+    let fits = dir.join(FITS_FILE);
+    let text =
+        std::fs::read_to_string(&fits).with_context(|| format!("reading {}", fits.display()))?;
+    let summary: Summary = serde_json::from_str(&text).with_context(|| {
+        format!(
+            "{}: not the fits.json of `hopper-fit --dumps --out`",
+            fits.display()
+        )
+    })?;
+    let average = |stem: &str, frames: u64| -> Result<Option<RunAverage>> {
+        table_path(dir, stem)
+            .map(|p| read_average(&p, frames, summary.runs))
+            .transpose()
+    };
+    let profile = average("profile", summary.frames_used)?;
+    let map = average("map", summary.frames_used)?;
+    let static_profile = average("static_profile", summary.static_frames_used)?;
+    let theory = table_path(dir, "theory")
+        .map(|p| read_theory(&p))
+        .transpose()?
+        .unwrap_or_default();
+    let runs = table_path(dir, "count")
+        .map(|p| read_counts(&p, &summary))
+        .transpose()?
+        .unwrap_or_default();
+    Ok((
+        scene,
+        Analysis {
+            summary,
+            profile,
+            map,
+            static_profile,
+            theory,
+            runs,
+        },
+    ))
+}
