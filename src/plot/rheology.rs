@@ -6,7 +6,7 @@ use super::style::label;
 use super::{Made, SystemData, skip};
 use crate::analysis::Analysis;
 use crate::fit::inclined_plane::RheologyPoint;
-use crate::fit::{CentralRegion, I_MIN};
+use crate::fit::{CentralRegion, I_MIN, fit_jop};
 use crate::scene::HopperScene;
 use crate::theory::rheology::PHI_MIN_DEFAULT;
 use crate::theory::{
@@ -42,7 +42,9 @@ fn rheology_bins(s: &SystemData) -> Vec<[f64; 5]> {
 
 /// Figs. 9 and 10: mu(I) and phi(I) of each system's bins (markers, +- one se), the fits of
 /// Eqs. 26 and 27 over I > 0.02 (solid), the paper's inclined-plane Jop law (Eq. 28,
-/// mu_s = 0.364, mu_m = 0.968, I0 = 0.875; dashed), and inclined-plane points when given.
+/// mu_s = 0.364, mu_m = 0.968, I0 = 0.875; dashed), and inclined-plane points when given,
+/// with Eq. 28 fitted to them (legend: mu_s, mu_m, I0 +- se; the title says why when the fit
+/// fails, as it may with one or two angles).
 pub fn fig09_rheology(
     systems: &[SystemData],
     name: &str,
@@ -67,8 +69,9 @@ pub fn fig09_rheology(
         x1: I_MIN,
         alternate: true,
     };
+    // Upper left: the points rise to the right and the lower left holds the quasi-static bins.
     let mut mu = XyPanel::new("(a) μ(I)", Axis::linear(label::I), Axis::linear(label::MU))
-        .legend_at(LegendAt::LowerRight);
+        .legend_at(LegendAt::UpperLeft);
     let mut phi = XyPanel::new("(b) φ(I)", Axis::linear(label::I), Axis::linear(label::PHI))
         .legend_at(LegendAt::LowerLeft);
     mu.spans.push(below.clone());
@@ -130,17 +133,43 @@ pub fn fig09_rheology(
         Mark::Dashed,
         6,
     ));
+    let mut inclined_note = String::new();
+    if !inclined.is_empty() {
+        inclined_note.push_str(" and inclined plane");
+        let (i, m): (Vec<f64>, Vec<f64>) = inclined
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|x| (x.i, x.mu)))
+            .unzip();
+        match fit_jop(&i, &m, 0.0, None) {
+            Ok(f)
+                if [f.mu_s_se, f.mu_m_se, f.i0_se]
+                    .iter()
+                    .all(|e| e.is_finite()) =>
+            {
+                let law = f.law;
+                mu = mu.with(Series::curve(
+                    &format!(
+                        "Eq. 28 fit, incl. plane: {:.3}±{:.3}, {:.2}±{:.2}, {:.2}±{:.2}",
+                        law.mu_s, f.mu_s_se, law.mu_m, f.mu_m_se, law.i0, f.i0_se
+                    ),
+                    0.0,
+                    i_max,
+                    80,
+                    |x| law.friction(x),
+                    Mark::Line,
+                    7,
+                ));
+            }
+            Ok(_) => inclined_note.push_str(" (Eq. 28 not fitted: its errors are not finite)"),
+            Err(e) => inclined_note.push_str(&format!(" (Eq. 28 not fitted: {e})")),
+        }
+    }
     let names: Vec<&str> = data.iter().map(|(s, _)| s.label).collect();
     Ok(Figure::new(
         name,
         &format!(
-            "Figs. 9/10 analogue: μ and φ against I, hopper flow ({}){}",
+            "Figs. 9/10 analogue: μ and φ against I, hopper flow ({}){inclined_note}",
             names.join(", "),
-            if inclined.is_empty() {
-                ""
-            } else {
-                " and inclined plane"
-            }
         ),
         2,
         vec![Panel::Xy(mu), Panel::Xy(phi)],
