@@ -187,3 +187,87 @@ fn plot_puts_the_committed_inclined_plane_runs_beside_the_hopper() {
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(!bad.status.success() && err.contains("scene.toml"), "{err}");
 }
+
+#[test]
+fn plot_reads_several_study_folders_and_saved_analyses() {
+    // The reference run analysed once into a folder, then plotted from that folder beside
+    // the run itself: two study folders, one of runs and one of a saved analysis.
+    let saved = tempfile::tempdir().unwrap();
+    let dumps = Path::new(REFERENCE).join("S2-ci/dumps");
+    let o = Command::new(BIN)
+        .arg("--dumps")
+        .arg(&dumps)
+        .arg("--out")
+        .arg(saved.path().join("S2-saved"))
+        .args(["--quiet", "--figures", "none"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = tempfile::tempdir().unwrap();
+    let o = Command::new(BIN)
+        .args([
+            "plot",
+            "--no-bench",
+            "--quiet",
+            "--per-system",
+            "S2-saved",
+            "--runs",
+        ])
+        .arg(REFERENCE)
+        .arg(saved.path())
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    // Only the system asked for has its own folder, with every figure the run itself gives.
+    assert!(!out.path().join("S2-ci").exists());
+    for stem in SYSTEM_FIGURES {
+        check_figure(&out.path().join("S2-saved"), stem);
+    }
+    check_figure(out.path(), "fig16_mass_flow_rate");
+
+    // A name that is no system, and a system in two folders, are refused.
+    let bad = Command::new(BIN)
+        .args([
+            "plot",
+            "--no-bench",
+            "--quiet",
+            "--per-system",
+            "S9",
+            "--runs",
+        ])
+        .arg(REFERENCE)
+        .arg("--out")
+        .arg(out.path().join("bad"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        !bad.status.success() && err.contains("no system `S9`"),
+        "{err}"
+    );
+    let twice = Command::new(BIN)
+        .args([
+            "plot",
+            "--no-bench",
+            "--quiet",
+            "--runs",
+            REFERENCE,
+            REFERENCE,
+        ])
+        .arg("--out")
+        .arg(out.path().join("twice"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&twice.stderr);
+    assert!(
+        !twice.status.success() && err.contains("system `S2-ci` is in"),
+        "{err}"
+    );
+}

@@ -79,11 +79,13 @@ pub struct SystemFailure {
     pub error: String,
 }
 
-/// Every system of a study folder, analysed, in name order (S2 before S10).
+/// Every system of one or more study folders, analysed, in name order (S2 before S10)
+/// within each folder.
 #[derive(Debug, Clone)]
 pub struct Study {
-    /// The study folder.
-    pub dir: PathBuf,
+    /// The study folders, in the order given (the first one is where defaults such as
+    /// `settings.csv` are looked for).
+    pub dirs: Vec<PathBuf>,
     /// Systems analysed.
     pub systems: Vec<SystemResult>,
     /// Systems whose runs were found but could not be analysed.
@@ -91,6 +93,12 @@ pub struct Study {
 }
 
 impl Study {
+    /// The study folders for messages: `a`, or `a, b`.
+    pub fn dirs_text(&self) -> String {
+        let v: Vec<String> = self.dirs.iter().map(|d| d.display().to_string()).collect();
+        v.join(", ")
+    }
+
     /// The system named `name` (its folder name), if analysed.
     pub fn system(&self, name: &str) -> Option<&SystemResult> {
         self.systems.iter().find(|s| s.name == name)
@@ -338,7 +346,7 @@ pub fn analyse_study(dir: &Path, opts: &StudyOptions) -> Result<Study> {
         ..opts.run.clone()
     };
     let mut study = Study {
-        dir: dir.to_path_buf(),
+        dirs: vec![dir.to_path_buf()],
         systems: Vec::new(),
         failures: Vec::new(),
     };
@@ -356,6 +364,34 @@ pub fn analyse_study(dir: &Path, opts: &StudyOptions) -> Result<Study> {
         pb.inc(1);
     }
     pb.finish_and_clear();
+    Ok(study)
+}
+
+/// [`analyse_study`] on several study folders, one after the other, as one study (for
+/// instance LAMMPS runs beside native ones). A system name found in two folders is refused:
+/// the figures and tables name systems by folder.
+pub fn analyse_studies(dirs: &[PathBuf], opts: &StudyOptions) -> Result<Study> {
+    let Some((first, rest)) = dirs.split_first() else {
+        bail!("no study folder given");
+    };
+    let mut study = analyse_study(first, opts)?;
+    for dir in rest {
+        let more = analyse_study(dir, opts)?;
+        for s in &more.systems {
+            if let Some(old) = study.system(&s.name) {
+                bail!(
+                    "system `{}` is in {} and in {}: give the systems of different study \
+                     folders different names",
+                    s.name,
+                    old.dir.display(),
+                    s.dir.display()
+                );
+            }
+        }
+        study.dirs.extend(more.dirs);
+        study.systems.extend(more.systems);
+        study.failures.extend(more.failures);
+    }
     Ok(study)
 }
 

@@ -10,7 +10,7 @@ use clap::Args;
 
 use super::bench_theory::{BenchReport, BenchTheoryArgs, bench};
 use crate::analysis::chute::chute_run_points;
-use crate::analysis::{Analysis, RunOptions, Study, StudyOptions, analyse_study};
+use crate::analysis::{Analysis, RunOptions, Study, StudyOptions, analyse_studies};
 use crate::cg::AnalysisOptions;
 use crate::fit::inclined_plane::RheologyPoint;
 use crate::plot::work_precision::{WorkPoint, dem_settings, read_settings_csv, theory_solvers};
@@ -22,10 +22,15 @@ use crate::scene::HopperScene;
 /// What `plot` and `report` read: the runs and the optional inputs of the figures.
 #[derive(Debug, Args)]
 pub struct StudyInputs {
-    /// Study folder: DIR/<system>/<seed>/ (deck or simulate layout), DIR/<system>/ holding
-    /// one run, or one run folder.
-    #[arg(long)]
-    pub runs: PathBuf,
+    /// Study folders, one or more, read as one study: DIR/<system>/<seed>/ (deck or simulate
+    /// layout), DIR/<system>/ holding one run or a saved analysis (fits.json, tables and
+    /// scene.toml of `hopper-fit --dumps --out`), or one run folder.
+    #[arg(long, num_args = 1.., required = true)]
+    pub runs: Vec<PathBuf>,
+    /// Systems whose own figures (one folder each) are drawn: `all`, `none`, or names
+    /// separated by commas (e.g. `S2-ci,S2`); the figures across systems are always drawn.
+    #[arg(long, default_value = "all")]
+    pub per_system: String,
     /// `settings.csv` of `hopper-fit bench settings` for the DEM speed-against-error figure
     /// and table (default: DIR/settings.csv when it exists).
     #[arg(long)]
@@ -85,9 +90,53 @@ fn existing_figure(out: &Path) -> Option<PathBuf> {
     })
 }
 
-/// Analyses a study folder through `analysis::study` (failed systems are reported, not
+/// Which systems get their own figures (`--per-system`).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) enum PerSystem {
+    /// Every system.
+    All,
+    /// These systems, by folder name.
+    Only(Vec<String>),
+}
+
+impl PerSystem {
+    /// Parses `all`, `none` or a comma-separated list of names.
+    pub(super) fn parse(text: &str) -> Self {
+        match text.trim() {
+            "all" => Self::All,
+            "none" | "" => Self::Only(Vec::new()),
+            list => Self::Only(list.split(',').map(|n| n.trim().to_string()).collect()),
+        }
+    }
+
+    fn wants(&self, name: &str) -> bool {
+        match self {
+            Self::All => true,
+            Self::Only(names) => names.iter().any(|n| n == name),
+        }
+    }
+
+    /// Refuses names that are not systems of the study (a typo would silently draw nothing).
+    pub(super) fn check(&self, study: &Study) -> Result<()> {
+        if let Self::Only(names) = self {
+            for n in names {
+                if study.system(n).is_none() {
+                    let known: Vec<&str> = study.systems.iter().map(|s| s.name.as_str()).collect();
+                    anyhow::bail!(
+                        "--per-system: no system `{n}` in {} (systems: {})",
+                        study.dirs_text(),
+                        known.join(", ")
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Analyses the study folders through `analysis::study` (failed systems are reported, not
 /// fatal).
-pub(super) fn load_study(runs: &Path, threads: usize, quiet: bool) -> Result<Study> {
+pub(super) fn load_study(runs: &[PathBuf], threads: usize, quiet: bool) -> Result<Study> {
     let opts = StudyOptions {
         run: RunOptions {
             analysis: AnalysisOptions::default(),
@@ -97,7 +146,7 @@ pub(super) fn load_study(runs: &Path, threads: usize, quiet: bool) -> Result<Stu
         progress: !quiet,
         fail_fast: false,
     };
-    let study = analyse_study(runs, &opts)?;
+    let study = analyse_studies(runs, &opts)?;
     for f in &study.failures {
         eprintln!(
             "warning: system {} ({}): {}",
@@ -206,11 +255,13 @@ impl FigureSet {
     }
 }
 
-/// Every figure a study supports, as `plot` writes them: each system's into `out/<system>/`,
-/// then the figures across systems and the work-precision figures into `out/` (the
-/// theory-solver one from `theory` unless it is `None`, the DEM one from [`settings_path`]).
+/// Every figure a study supports, as `plot` writes them: each system's (of `per_system`) into
+/// `out/<system>/`, then the figures across systems and the work-precision figures into
+/// `out/` (the theory-solver one from `theory` unless it is `None`, the DEM one from
+/// [`settings_path`]).
 pub(super) fn write_study_figures(
     study: &Study,
+    per_system: &PerSystem,
     out: &Path,
     formats: &[Format],
     theory: Option<&Result<BenchReport>>,
@@ -218,7 +269,7 @@ pub(super) fn write_study_figures(
     inclined: &[(String, Vec<RheologyPoint>)],
 ) -> Result<Vec<FigureSet>> {
     let mut sets = Vec::new();
-    for s in &study.systems {
+    for s in study.systems.iter().filter(|s| per_system.wants(&s.name)) {
         let dir = out.join(&s.name);
         let (drawn, skipped) = draw_all(system_figures(&s.analysis, &s.scene), &dir, formats)
             .with_context(|| format!("writing figures to {}", dir.display()))?;
@@ -233,7 +284,7 @@ pub(super) fn write_study_figures(
     if let Some(t) = theory {
         figs.push(theory_work_precision(t));
     }
-    figs.push(dem_work_precision(settings, &study.dir));
+    figs.push(dem_work_precision(settings, &study.dirs[0]));
     let (drawn, skipped) = draw_all(figs, out, formats)
         .with_context(|| format!("writing figures to {}", out.display()))?;
     sets.push(FigureSet {
@@ -266,13 +317,13 @@ pub(super) fn inclined_points(dirs: &[PathBuf]) -> Result<Vec<(String, Vec<Rheol
         .collect()
 }
 
-/// Analyses DIR, or says clearly that nothing in it could be.
-pub(super) fn load_study_checked(runs: &Path, threads: usize, quiet: bool) -> Result<Study> {
+/// Analyses the study folders, or says clearly that nothing in them could be.
+pub(super) fn load_study_checked(runs: &[PathBuf], threads: usize, quiet: bool) -> Result<Study> {
     let study = load_study(runs, threads, quiet)?;
     if study.systems.is_empty() {
         anyhow::bail!(
             "{}: no system could be analysed (expected DIR/<system>/<seed>/dumps/...)",
-            runs.display()
+            study.dirs_text()
         );
     }
     Ok(study)
@@ -291,10 +342,13 @@ pub fn run(a: PlotArgs) -> Result<()> {
     }
     let i = &a.inputs;
     let inclined = inclined_points(&i.chute)?;
+    let per_system = PerSystem::parse(&i.per_system);
     let study = load_study_checked(&i.runs, i.threads, i.quiet)?;
+    per_system.check(&study)?;
     let theory = (!i.no_bench).then(theory_bench);
     let sets = write_study_figures(
         &study,
+        &per_system,
         &a.out,
         &formats,
         theory.as_ref(),

@@ -10,8 +10,8 @@ use clap::Args;
 
 use super::bench_theory::markdown_table;
 use super::plot::{
-    FigureSet, StudyInputs, inclined_points, load_study_checked, settings_path, theory_bench,
-    write_study_figures,
+    FigureSet, PerSystem, StudyInputs, inclined_points, load_study_checked, settings_path,
+    theory_bench, write_study_figures,
 };
 use crate::plot::Format;
 use crate::plot::work_precision::read_settings_csv;
@@ -113,13 +113,16 @@ pub fn run(a: ReportArgs) -> Result<()> {
         );
     }
     let i = &a.inputs;
+    let per_system = PerSystem::parse(&i.per_system);
     let study = load_study_checked(&i.runs, i.threads, i.quiet)?;
+    per_system.check(&study)?;
     std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let table_two = table_two_from_study(&study)?;
     let bench = (!i.no_bench).then(theory_bench);
     let figures_dir = a.out.join("figures");
     let sets = write_study_figures(
         &study,
+        &per_system,
         &figures_dir,
         &[Format::Png, Format::Svg],
         bench.as_ref(),
@@ -146,7 +149,7 @@ pub fn run(a: ReportArgs) -> Result<()> {
         table_two: &table_two,
         figures,
         skipped,
-        settings: settings_table(i.settings.as_deref(), &study.dir),
+        settings: settings_table(i.settings.as_deref(), &study.dirs[0]),
         theory,
     };
     let md = page.markdown();

@@ -234,7 +234,7 @@ impl ReportPage<'_> {
         let _ = writeln!(
             s,
             "# hopper-fit report\n\nRuns: `{}` ({} system{} analysed: {}).\n",
-            self.study.dir.display(),
+            self.study.dirs_text(),
             names.len(),
             if names.len() == 1 { "" } else { "s" },
             names.join(", ")

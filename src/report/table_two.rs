@@ -92,8 +92,8 @@ pub struct TableTwoFailure {
 /// The regenerated Table II.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TableTwoFromRuns {
-    /// The study folder.
-    pub runs_dir: PathBuf,
+    /// The study folders.
+    pub runs_dirs: Vec<PathBuf>,
     /// One row per system analysed, in name order.
     pub rows: Vec<TableTwoRunRow>,
     /// Systems that were found but could not be analysed.
@@ -174,12 +174,12 @@ pub fn table_two_from_study(study: &Study) -> Result<TableTwoFromRuns> {
             .collect();
         bail!(
             "{}: no system could be analysed\n{}",
-            study.dir.display(),
+            study.dirs_text(),
             why.join("\n")
         );
     }
     Ok(TableTwoFromRuns {
-        runs_dir: study.dir.clone(),
+        runs_dirs: study.dirs.clone(),
         rows: study.systems.iter().map(row).collect::<Result<_>>()?,
         failures: study
             .failures
