@@ -1,5 +1,6 @@
 //! The native DEM gives bitwise the same trajectory for any thread count (pair forces are
-//! summed per particle in a fixed order over fixed blocks of particles), and the same seed
+//! summed per particle in a fixed order over blocks of particles whose size depends on the
+//! particle count only), and the same seed
 //! gives the same run.
 
 use hopper_fit::dem::Engine;
@@ -35,9 +36,10 @@ fn trajectory_is_bitwise_independent_of_the_thread_count() {
     let b = run(2, 3, steps);
     assert!(a.rebuilds > 1);
     assert!(
-        a.len() > 2 * hopper_fit::dem::neighbor::BLOCK,
-        "several force blocks, so that pairs across blocks are exercised: {} grains",
-        a.len()
+        a.cross_block_entries() > 100,
+        "pairs across force blocks should be exercised: {} of {} entries",
+        a.cross_block_entries(),
+        a.neighbor_entries()
     );
     assert!(
         a.contacts().len() > 20,

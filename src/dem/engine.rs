@@ -9,7 +9,7 @@ use super::body_force::BodyForce;
 use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
 use super::integrator::{final_integrate, initial_integrate};
-use super::neighbor::{BLOCK, Domain, NO_SHIFT, NeighborList};
+use super::neighbor::{Domain, NO_SHIFT, NeighborList};
 use super::state::{Particles, add_assign, sub_assign, sub_scaled};
 use super::walls::PlaneWall;
 use crate::frame::{ParticleFrame, SimBox};
@@ -154,6 +154,12 @@ impl Engine {
         self.list.entries()
     }
 
+    /// Number of list entries whose partners are in different force blocks (summed through
+    /// the transposed list).
+    pub fn cross_block_entries(&self) -> usize {
+        self.list.rev_entry.len()
+    }
+
     /// Number of stored pair histories: one per list entry with friction, none when
     /// mu_p = 0 (the history would be rescaled to zero every step).
     pub fn history_entries(&self) -> usize {
@@ -249,7 +255,8 @@ impl Engine {
 
     /// Evaluates all forces and torques; `update` advances the pair history.
     ///
-    /// Two passes, each parallel over fixed blocks of [`BLOCK`] particles: (1) every pair of
+    /// Two passes, each parallel over blocks of `list.block` particles (set at the build from
+    /// the particle count, [`super::neighbor::block_size`]): (1) every pair of
     /// the half list is evaluated once by its owner (the lower index), which keeps its share;
     /// the partner's share is added at once when the partner is in the same block, and stored
     /// per entry otherwise; (2) every particle subtracts the stored forces of the pairs in
@@ -295,8 +302,9 @@ impl Engine {
         let entries = neigh.len();
         self.pair_force.resize(entries, [0.0; 3]);
         self.pair_lever.resize(entries, [0.0; 3]);
-        let nblocks = n.div_ceil(BLOCK);
-        let block_len = |b: usize| offsets[((b + 1) * BLOCK).min(n)] - offsets[b * BLOCK];
+        let block = list.block;
+        let nblocks = n.div_ceil(block);
+        let block_len = |b: usize| offsets[((b + 1) * block).min(n)] - offsets[b * block];
         let mut hist_blocks = Vec::with_capacity(nblocks);
         let mut pf_blocks = Vec::with_capacity(nblocks);
         let mut pl_blocks = Vec::with_capacity(nblocks);
@@ -319,14 +327,14 @@ impl Engine {
         }
         let worst_pairs = p
             .force
-            .par_chunks_mut(BLOCK)
-            .zip(p.torque.par_chunks_mut(BLOCK))
+            .par_chunks_mut(block)
+            .zip(p.torque.par_chunks_mut(block))
             .zip(hist_blocks.into_par_iter())
             .zip(pf_blocks.into_par_iter().zip(pl_blocks.into_par_iter()))
             .enumerate()
             .map(|(b, (((f_out, t_out), hist), (pf, pl)))| {
                 let mut worst: Worst = (0.0, 0, 0);
-                let base_i = b * BLOCK;
+                let base_i = b * block;
                 let nloc = f_out.len().min(t_out.len());
                 let base_k = offsets[base_i];
                 f_out.fill([0.0; 3]);
@@ -423,13 +431,13 @@ impl Engine {
         let near_walls = &self.near_walls[..n];
         let worst_walls = p
             .force
-            .par_chunks_mut(BLOCK)
-            .zip(p.torque.par_chunks_mut(BLOCK))
+            .par_chunks_mut(block)
+            .zip(p.torque.par_chunks_mut(block))
             .enumerate()
             .map(|(b, (f_out, t_out))| {
                 let mut worst: Worst = (0.0, 0, 0);
                 for (local, (f, t)) in f_out.iter_mut().zip(t_out.iter_mut()).enumerate() {
-                    let j = b * BLOCK + local;
+                    let j = b * block + local;
                     let (xj, vj, rj, mj) = (pos[j], vel[j], radius[j], mass[j]);
                     for &k in &rev_entry[rev_offsets[j]..rev_offsets[j + 1]] {
                         let (fk, lk) = (pair_force[k as usize], pair_lever[k as usize]);

@@ -13,10 +13,19 @@ use rayon::prelude::*;
 use super::error::DemError;
 use super::state::Particles;
 
-/// Particles per block of the force pass. Pairs within a block are summed at once, pairs
-/// across blocks through the transposed list; fixed, so results do not depend on the thread
-/// count.
-pub const BLOCK: usize = 256;
+/// Most particles per block of the force pass.
+pub const BLOCK_MAX: usize = 2048;
+
+/// Particles per block of the force pass for `n` particles. Pairs within a block are summed at
+/// once; pairs across blocks go through the transposed list, a second pass that took about a
+/// fifth of a step in a settled bed with blocks of 256, so blocks are made as large as
+/// [`BLOCK_MAX`] allows, in an even number (two cores get equal shares): 3 923 grains make two
+/// blocks of 1 962. The size depends on `n` only, never on the thread count, so neither do the
+/// results.
+pub fn block_size(n: usize) -> usize {
+    let blocks = 2 * n.div_ceil(2 * BLOCK_MAX).max(1);
+    n.div_ceil(blocks).max(1)
+}
 
 /// The simulation box: bounds (cm) and which axes are periodic. A non-periodic axis only sets
 /// the cell grid; particles beyond it are clamped into the edge cells, particles far beyond it
@@ -112,8 +121,10 @@ pub struct NeighborList {
     pub history: Vec<[f64; 3]>,
     /// Positions at the build, for the skin check.
     pub pos_at_build: Vec<[f64; 3]>,
+    /// Particles per block of the force pass ([`block_size`] of the count at the build).
+    pub block: usize,
     /// Entries in which particle j is the second partner and the owner is in another
-    /// [`BLOCK`]: `rev_entry[rev_offsets[j]..rev_offsets[j + 1]]`, ascending.
+    /// block: `rev_entry[rev_offsets[j]..rev_offsets[j + 1]]`, ascending.
     pub rev_offsets: Vec<usize>,
     /// Entry indices of the transpose.
     pub rev_entry: Vec<u32>,
@@ -395,14 +406,15 @@ impl NeighborList {
             image.extend_from_slice(&im);
             history.extend_from_slice(&h);
         }
-        // Only cross-block entries are transposed (see [`BLOCK`]).
+        // Only cross-block entries are transposed (see [`block_size`]).
+        let block = block_size(n);
         let mut owners = Vec::with_capacity(neigh.len());
         for i in 0..n {
             owners.extend(std::iter::repeat_n(i, offsets[i + 1] - offsets[i]));
         }
         let mut rev_offsets = vec![0usize; n + 1];
         for (k, &j) in neigh.iter().enumerate() {
-            if (j as usize) / BLOCK != owners[k] / BLOCK {
+            if (j as usize) / block != owners[k] / block {
                 rev_offsets[j as usize + 1] += 1;
             }
         }
@@ -412,7 +424,7 @@ impl NeighborList {
         let mut fill = rev_offsets.clone();
         let mut rev_entry = vec![0u32; rev_offsets[n]];
         for (k, &j) in neigh.iter().enumerate() {
-            if (j as usize) / BLOCK != owners[k] / BLOCK {
+            if (j as usize) / block != owners[k] / block {
                 rev_entry[fill[j as usize]] = k as u32;
                 fill[j as usize] += 1;
             }
@@ -424,6 +436,7 @@ impl NeighborList {
             history,
             pos_at_build: p.pos.clone(),
             skin,
+            block,
             rev_offsets,
             rev_entry,
         })
