@@ -17,8 +17,9 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
-/// Appends the decimal digits at `b[i..]` to the mantissa `m`; returns it and the index after
-/// the digits. Wrapping arithmetic: the caller rejects runs too long for a u64 by their length.
+/// Appends the decimal digits at `b[i..]` to the mantissa `m`, one byte at a time; returns it
+/// and the index after the digits. Wrapping arithmetic: the caller rejects runs too long for a
+/// u64 by their length.
 #[inline(always)]
 fn digit_run(b: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
     while let Some(&d) = b.get(i) {
@@ -30,6 +31,63 @@ fn digit_run(b: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
         i = i.wrapping_add(1);
     }
     (m, i)
+}
+
+/// `10^n` for the digit counts of one eight-byte word.
+const POW10_U64: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
+/// Number of leading ASCII digits (0 to 8) of the little-endian word `w`. A byte's high bit is
+/// set by `+ 0x46` for bytes above `9` and by `- 0x30` for bytes below `0`; carries and
+/// borrows only start at such a byte, so every flag up to the first non-digit is exact.
+#[inline(always)]
+fn leading_digits(w: u64) -> usize {
+    let flags = (w.wrapping_add(0x4646_4646_4646_4646) | w.wrapping_sub(0x3030_3030_3030_3030))
+        & 0x8080_8080_8080_8080;
+    (flags.trailing_zeros() / 8) as usize
+}
+
+/// Value of the first `n` (0 to 8) ASCII digits of the little-endian word `w`: the digits are
+/// shifted to the top bytes (zeros below them are leading zero digits, which change nothing)
+/// and combined pairwise with three multiplications, the known SWAR conversion of eight
+/// digits (as in `fast-float`).
+#[inline(always)]
+fn digits_value(w: u64, n: usize) -> u64 {
+    let v = w
+        .wrapping_sub(0x3030_3030_3030_3030)
+        .checked_shl(64 - 8 * n as u32)
+        .unwrap_or(0);
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    let lo = (v & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32));
+    let hi = ((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32));
+    lo.wrapping_add(hi) >> 32
+}
+
+/// [`digit_run`] eight bytes at a time while eight bytes remain: no branch per digit, whose
+/// exit would be mispredicted on about every field (the digit counts of a dump column vary),
+/// and no serial multiply-add chain per digit. The bytes after the digits (the rest of the
+/// line and the lines after it) are only looked at, never used.
+#[inline(always)]
+fn digit_words(b: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
+    while let Some(w) = b.get(i..i.wrapping_add(8)) {
+        let w = u64::from_le_bytes(w.try_into().unwrap_or_default());
+        let n = leading_digits(w);
+        m = m.wrapping_mul(POW10_U64[n]).wrapping_add(digits_value(w, n));
+        i = i.wrapping_add(n);
+        if n < 8 {
+            return (m, i);
+        }
+    }
+    digit_run(b, i, m)
 }
 
 /// Clinger's fast path for the plain decimals LAMMPS prints (`-1.23456e-05`, `0.5`, `42`):
@@ -44,12 +102,12 @@ fn parse_plain(b: &[u8]) -> Option<(f64, usize)> {
     let first = b.first().copied().unwrap_or(0);
     let neg = first == b'-';
     let start = usize::from(neg | (first == b'+'));
-    let (mut m, mut i) = digit_run(b, start, 0);
+    let (mut m, mut i) = digit_words(b, start, 0);
     let mut digits = i.wrapping_sub(start);
     let mut e: i32 = 0;
     if b.get(i) == Some(&b'.') {
         let frac = i.wrapping_add(1);
-        let (m2, j) = digit_run(b, frac, m);
+        let (m2, j) = digit_words(b, frac, m);
         let n = j.wrapping_sub(frac);
         m = m2;
         i = j;
@@ -112,8 +170,14 @@ fn is_sep(b: u8) -> bool {
     b == b' ' || b == b'\t' || b == b'\r'
 }
 
-/// Length of the field at the start of `s` (up to the first space, tab or CR, or the end),
-/// eight bytes at a time: a skipped column costs a few operations per eight bytes.
+/// Bytes that end a field: a separator or the newline.
+#[inline(always)]
+fn is_end(b: u8) -> bool {
+    is_sep(b) || b == b'\n'
+}
+
+/// Length of the field at the start of `s` (up to the first space, tab, CR or newline, or the
+/// end), eight bytes at a time: a skipped column costs a few operations per eight bytes.
 #[inline]
 fn field_len(s: &[u8]) -> usize {
     let mut k = 0;
@@ -132,12 +196,15 @@ fn field_len(s: &[u8]) -> usize {
     // other than a separator inside the field.
     k + s[k..]
         .iter()
-        .position(|&x| is_sep(x))
+        .position(|&x| is_end(x))
         .unwrap_or(s.len() - k)
 }
 
 /// Parses `block` (its `lines` rows) with one `Kind` per column; `names` are the column names
-/// for messages. Each line is cut at its newline first, so the field loop never looks past it.
+/// for messages. The fields are walked through the whole block rather than line by line (no
+/// newline search per line): a newline before the last column, or a field running into one,
+/// is caught like any other short line, and after the last column the newline is usually the
+/// very next byte.
 pub(crate) fn parse_rows(
     file: &Path,
     block: &Block,
@@ -152,18 +219,9 @@ pub(crate) fn parse_rows(
         floats: (0..nfloat).map(|_| Vec::with_capacity(rows)).collect(),
     };
     let ncol = kinds.len();
-    let mut rest = block.data();
+    let mut s = block.data();
     for row in 0..rows {
         let line_no = block.first_line + row as u64;
-        let full = match memchr::memchr(b'\n', rest) {
-            Some(k) => {
-                let (l, r) = rest.split_at(k);
-                rest = &r[1..];
-                l
-            }
-            None => std::mem::take(&mut rest),
-        };
-        let mut s = full;
         for (c, kind) in kinds.iter().enumerate() {
             match s {
                 // The usual single space before a field: no loop.
@@ -174,7 +232,7 @@ pub(crate) fn parse_rows(
                         .position(|&x| x != b' ' && x != b'\t')
                         .unwrap_or(s.len());
                     s = &s[blanks..];
-                    if matches!(s.first(), None | Some(b'\r')) {
+                    if matches!(s.first(), None | Some(b'\r' | b'\n')) {
                         return Err(ReadError::format(
                             file,
                             line_no,
@@ -185,7 +243,7 @@ pub(crate) fn parse_rows(
             }
             let used = match *kind {
                 Kind::Float(i) => match parse_float(s) {
-                    Some((v, k)) if s.get(k).is_none_or(|&x| is_sep(x)) => {
+                    Some((v, k)) if s.get(k).is_none_or(|&x| is_end(x)) => {
                         if !v.is_finite() {
                             return Err(ReadError::format(
                                 file,
@@ -204,7 +262,7 @@ pub(crate) fn parse_rows(
                     _ => None,
                 },
                 Kind::Int(i) => match atoi_simd::parse_prefix_pos::<u64, false>(s) {
-                    Ok((v, k)) if s.get(k).is_none_or(|&x| is_sep(x)) => {
+                    Ok((v, k)) if s.get(k).is_none_or(|&x| is_end(x)) => {
                         out.ints[i].push(v);
                         Some(k)
                     }
@@ -229,14 +287,25 @@ pub(crate) fn parse_rows(
             };
             s = &s[used..];
         }
-        if !s.iter().all(|&x| is_sep(x)) {
-            let extra = s.split(|&x| is_sep(x)).filter(|t| !t.is_empty()).count();
+        // The line's end: usually its newline right after the last field.
+        if let [b'\n', r @ ..] = s {
+            s = r;
+            continue;
+        }
+        let k = memchr::memchr(b'\n', s).unwrap_or(s.len());
+        let (tail, r) = s.split_at(k);
+        if !tail.iter().all(|&x| is_sep(x)) {
+            let extra = tail
+                .split(|&x| is_sep(x))
+                .filter(|t| !t.is_empty())
+                .count();
             return Err(ReadError::format(
                 file,
                 line_no,
                 format!("expected {ncol} columns, found {}", ncol + extra),
             ));
         }
+        s = r.get(1..).unwrap_or_default();
     }
     Ok(out)
 }
@@ -281,13 +350,17 @@ mod tests {
                 format!("{:.0}", x * 1e3),
             ] {
                 let want = fast_float2::parse_partial::<f64, _>(s.as_bytes()).unwrap();
-                let got = parse_float(s.as_bytes()).unwrap();
-                assert_eq!(got.1, want.1, "{s}");
-                assert_eq!(got.0.to_bits(), want.0.to_bits(), "{s}");
-                checked += usize::from(parse_plain(s.as_bytes()).is_some());
+                // Alone (the byte-by-byte digit runs) and followed by more of a dump (the
+                // eight-byte words, which look past the field).
+                for text in [s.clone(), format!("{s}\n12345678 9"), format!("{s} 0.25")] {
+                    let got = parse_float(text.as_bytes()).unwrap();
+                    assert_eq!(got.1, want.1, "{text}");
+                    assert_eq!(got.0.to_bits(), want.0.to_bits(), "{text}");
+                    checked += usize::from(parse_plain(text.as_bytes()).is_some());
+                }
             }
         }
-        assert!(checked > 30_000, "fast path taken {checked} times");
+        assert!(checked > 90_000, "fast path taken {checked} times");
         for s in [
             "1e",
             "1.5e+",
@@ -308,6 +381,28 @@ mod tests {
     }
 
     #[test]
+    fn word_digits_agree_with_the_byte_loop() {
+        let alphabet = b"0123456789019.e- \n/:\x00\xff";
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for len in 0..30 {
+            for _ in 0..300 {
+                let s: Vec<u8> = (0..len)
+                    .map(|_| {
+                        state ^= state << 13;
+                        state ^= state >> 7;
+                        state ^= state << 17;
+                        alphabet[(state % alphabet.len() as u64) as usize]
+                    })
+                    .collect();
+                for (i, m) in [(0, 0), (1, 7), (2, 123)] {
+                    let i = i.min(s.len());
+                    assert_eq!(digit_words(&s, i, m), digit_run(&s, i, m), "{s:?} {i}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn parses_ints_and_floats_with_crlf_and_tabs() {
         let kinds = [Kind::Int(0), Kind::Float(0), Kind::Float(1)];
         let p = parse_rows(
@@ -324,7 +419,7 @@ mod tests {
 
     #[test]
     fn field_len_matches_a_byte_scan() {
-        let alphabet = b"0123456789.-e \t\r\x0bx\xc3\xa9\x80\x7f";
+        let alphabet = b"0123456789.-e \t\r\n\x0bx\xc3\xa9\x80\x7f";
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         for len in 0..40 {
             for _ in 0..200 {
@@ -336,7 +431,7 @@ mod tests {
                         alphabet[(state % alphabet.len() as u64) as usize]
                     })
                     .collect();
-                let want = s.iter().position(|&x| is_sep(x)).unwrap_or(s.len());
+                let want = s.iter().position(|&x| is_end(x)).unwrap_or(s.len());
                 assert_eq!(field_len(&s), want, "{s:?}");
             }
         }
