@@ -81,7 +81,9 @@ fn digit_words(b: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
     while let Some(w) = b.get(i..i.wrapping_add(8)) {
         let w = u64::from_le_bytes(w.try_into().unwrap_or_default());
         let n = leading_digits(w);
-        m = m.wrapping_mul(POW10_U64[n]).wrapping_add(digits_value(w, n));
+        m = m
+            .wrapping_mul(POW10_U64[n])
+            .wrapping_add(digits_value(w, n));
         i = i.wrapping_add(n);
         if n < 8 {
             return (m, i);
@@ -136,13 +138,23 @@ fn parse_plain(b: &[u8]) -> Option<(f64, usize)> {
     let scale = *POW10.get(e.unsigned_abs() as usize)?;
     let v = m as f64;
     let v = if e < 0 { v / scale } else { v * scale };
-    Some((if neg { -v } else { v }, i))
+    // The sign bit set by integer operations: `if neg { -v }` compiles to a branch.
+    Some((f64::from_bits(v.to_bits() | u64::from(neg) << 63), i))
 }
 
 /// Parses the float at the start of `b`: the fast path, else `fast-float2`.
 #[inline]
 fn parse_float(b: &[u8]) -> Option<(f64, usize)> {
-    parse_plain(b).or_else(|| fast_float2::parse_partial::<f64, _>(b).ok())
+    match parse_plain(b) {
+        Some(p) => Some(p),
+        None => parse_general(b),
+    }
+}
+
+/// The general case, out of line: rare in a dump, and kept out of the row loop's code.
+#[inline(never)]
+fn parse_general(b: &[u8]) -> Option<(f64, usize)> {
+    fast_float2::parse_partial::<f64, _>(b).ok()
 }
 
 /// How a column is parsed.
@@ -176,23 +188,31 @@ fn is_end(b: u8) -> bool {
     is_sep(b) || b == b'\n'
 }
 
+/// High bit set in each byte of the little-endian word `w` below 0x21, exact up to and
+/// including the first such byte (a borrow only runs past it); bytes >= 0x80 are left out by
+/// `!w`.
+#[inline(always)]
+fn below_0x21(w: &[u8]) -> u64 {
+    let w = u64::from_le_bytes(w.try_into().unwrap_or_default());
+    w.wrapping_sub(0x2121_2121_2121_2121) & !w & 0x8080_8080_8080_8080
+}
+
 /// Length of the field at the start of `s` (up to the first space, tab, CR or newline, or the
-/// end), eight bytes at a time: a skipped column costs a few operations per eight bytes.
+/// end), sixteen bytes at a time with no branch on where in them the field ends (dump fields
+/// are 1 to 12 bytes long, varying from line to line: a branch per eight bytes mispredicted
+/// about every other skipped field).
 #[inline]
 fn field_len(s: &[u8]) -> usize {
     let mut k = 0;
-    while let Some(w) = s.get(k..k + 8) {
-        let w = u64::from_le_bytes(w.try_into().unwrap_or_default());
-        // High bit set in each byte below 0x21, exact up to and including the first such byte
-        // (a borrow only runs past it); bytes >= 0x80 are left out by `!w`.
-        let low = w.wrapping_sub(0x2121_2121_2121_2121) & !w & 0x8080_8080_8080_8080;
+    while let Some(w) = s.get(k..k + 16) {
+        let low = u128::from(below_0x21(&w[..8])) | u128::from(below_0x21(&w[8..])) << 64;
         if low != 0 {
             k += (low.trailing_zeros() / 8) as usize;
             break;
         }
-        k += 8;
+        k += 16;
     }
-    // Byte by byte from there: the tail shorter than eight bytes, or a control character
+    // Byte by byte from there: the tail shorter than sixteen bytes, or a control character
     // other than a separator inside the field.
     k + s[k..]
         .iter()
@@ -295,10 +315,7 @@ pub(crate) fn parse_rows(
         let k = memchr::memchr(b'\n', s).unwrap_or(s.len());
         let (tail, r) = s.split_at(k);
         if !tail.iter().all(|&x| is_sep(x)) {
-            let extra = tail
-                .split(|&x| is_sep(x))
-                .filter(|t| !t.is_empty())
-                .count();
+            let extra = tail.split(|&x| is_sep(x)).filter(|t| !t.is_empty()).count();
             return Err(ReadError::format(
                 file,
                 line_no,
