@@ -56,20 +56,26 @@ fn leading_digits(w: u64) -> usize {
     (flags.trailing_zeros() / 8) as usize
 }
 
-/// Value of the first `n` (0 to 8) ASCII digits of the little-endian word `w`: the digits are
-/// shifted to the top bytes (zeros below them are leading zero digits, which change nothing)
-/// and combined pairwise with three multiplications, the known SWAR conversion of eight
-/// digits (as in `fast-float`).
+/// Value of the eight decimal digits (byte values 0 to 9) of the little-endian word `v`, the
+/// first byte the most significant: combined pairwise with three multiplications, the known
+/// SWAR conversion (as in `fast-float`).
 #[inline(always)]
-fn digits_value(w: u64, n: usize) -> u64 {
-    let v = w
-        .wrapping_sub(0x3030_3030_3030_3030)
-        .checked_shl(64 - 8 * n as u32)
-        .unwrap_or(0);
+fn eight_digits(v: u64) -> u64 {
     let v = v.wrapping_mul(10).wrapping_add(v >> 8);
     let lo = (v & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32));
     let hi = ((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32));
     lo.wrapping_add(hi) >> 32
+}
+
+/// Value of the first `n` (0 to 8) ASCII digits of the little-endian word `w`: the digits are
+/// shifted to the top bytes (zeros below them are leading zero digits, which change nothing).
+#[inline(always)]
+fn digits_value(w: u64, n: usize) -> u64 {
+    eight_digits(
+        w.wrapping_sub(0x3030_3030_3030_3030)
+            .checked_shl(64 - 8 * n as u32)
+            .unwrap_or(0),
+    )
 }
 
 /// [`digit_run`] eight bytes at a time while eight bytes remain: no branch per digit, whose
@@ -142,9 +148,52 @@ fn parse_plain(b: &[u8]) -> Option<(f64, usize)> {
     Some((f64::from_bits(v.to_bits() | u64::from(neg) << 63), i))
 }
 
-/// Parses the float at the start of `b`: the fast path, else `fast-float2`.
-#[inline]
+/// Eight bytes of `b` from `i` as a little-endian word, if there are eight.
+#[inline(always)]
+fn word_at(b: &[u8], i: usize) -> Option<u64> {
+    let w = b.get(i..i.wrapping_add(8))?;
+    Some(u64::from_le_bytes(w.try_into().unwrap_or_default()))
+}
+
+/// The shape `%g` gives most dump values, `[-]d.ddd` with at most 8 digits in all (at least
+/// one on each side of the point) and no exponent, in two eight-byte words and no loop: both
+/// digit runs are put side by side in one word and converted at once; the mantissa is below
+/// 10^8 and the divisor an exact power of ten, so the one division is correctly rounded.
+/// Anything else, or fewer than eight bytes left after the point, returns `None` for
+/// [`parse_plain`]. Fewer operations than that general fast path, which is what counts here:
+/// the row loop is bound by the number of instructions per field, not by the division.
+#[inline(always)]
+fn parse_point(b: &[u8]) -> Option<(f64, usize)> {
+    let neg = b.first() == Some(&b'-');
+    let p = usize::from(neg);
+    let w = word_at(b, p)?;
+    let n1 = leading_digits(w);
+    if n1.wrapping_sub(1) >= 7 || (w >> (8 * n1)) & 0xFF != u64::from(b'.') {
+        return None;
+    }
+    let q = p + n1 + 1;
+    let w2 = word_at(b, q)?;
+    let n2 = leading_digits(w2);
+    let end = q + n2;
+    if n2 == 0 || n1 + n2 > 8 || b.get(end).is_some_and(|&x| (x | 0x20) == b'e') {
+        return None;
+    }
+    // The integer digits right above the fraction's, both at the top of one word (1 <= n1,
+    // n2 <= 7 here, so every shift is below 64).
+    const ZEROS: u64 = 0x3030_3030_3030_3030;
+    let int = w.wrapping_sub(ZEROS) << (64 - 8 * n1) >> (8 * n2);
+    let frac = w2.wrapping_sub(ZEROS) << (64 - 8 * n2);
+    let m = eight_digits(int | frac);
+    let v = m as f64 / POW10[n2];
+    Some((f64::from_bits(v.to_bits() | u64::from(neg) << 63), end))
+}
+
+/// Parses the float at the start of `b`: the fast paths, else `fast-float2`.
+#[inline(always)]
 fn parse_float(b: &[u8]) -> Option<(f64, usize)> {
+    if let Some(p) = parse_point(b) {
+        return Some(p);
+    }
     match parse_plain(b) {
         Some(p) => Some(p),
         None => parse_general(b),
@@ -353,18 +402,20 @@ mod tests {
             state ^= state << 17;
             state
         };
-        let mut checked = 0;
+        let (mut checked, mut pointed) = (0, 0);
         for _ in 0..20_000 {
             let bits = next();
             let v = f64::from_bits(bits >> 2) * if bits & 1 == 1 { -1.0 } else { 1.0 };
             let mag = 10f64.powi((next() % 40) as i32 - 20);
             let x = v.fract() * mag;
+            let prec = (next() % 9) as usize;
             for s in [
                 format!("{x}"),
                 format!("{x:e}"),
                 format!("{x:.5e}"),
                 format!("{x:.3}"),
                 format!("{:.0}", x * 1e3),
+                format!("{:.*}", prec, x),
             ] {
                 let want = fast_float2::parse_partial::<f64, _>(s.as_bytes()).unwrap();
                 // Alone (the byte-by-byte digit runs) and followed by more of a dump (the
@@ -374,10 +425,12 @@ mod tests {
                     assert_eq!(got.1, want.1, "{text}");
                     assert_eq!(got.0.to_bits(), want.0.to_bits(), "{text}");
                     checked += usize::from(parse_plain(text.as_bytes()).is_some());
+                    pointed += usize::from(parse_point(text.as_bytes()).is_some());
                 }
             }
         }
         assert!(checked > 90_000, "fast path taken {checked} times");
+        assert!(pointed > 15_000, "point path taken {pointed} times");
         for s in [
             "1e",
             "1.5e+",
