@@ -17,8 +17,9 @@ const POW10: [f64; 23] = [
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
-/// Appends the decimal digits at `b[i..]` to the mantissa `m`; returns it and the index after
-/// the digits. Wrapping arithmetic: the caller rejects runs too long for a u64 by their length.
+/// Appends the decimal digits at `b[i..]` to the mantissa `m`, one byte at a time; returns it
+/// and the index after the digits. Wrapping arithmetic: the caller rejects runs too long for a
+/// u64 by their length.
 #[inline(always)]
 fn digit_run(b: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
     while let Some(&d) = b.get(i) {
@@ -30,6 +31,71 @@ fn digit_run(b: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
         i = i.wrapping_add(1);
     }
     (m, i)
+}
+
+/// `10^n` for the digit counts of one eight-byte word.
+const POW10_U64: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
+/// Number of leading ASCII digits (0 to 8) of the little-endian word `w`. A byte's high bit is
+/// set by `+ 0x46` for bytes above `9` and by `- 0x30` for bytes below `0`; carries and
+/// borrows only start at such a byte, so every flag up to the first non-digit is exact.
+#[inline(always)]
+fn leading_digits(w: u64) -> usize {
+    let flags = (w.wrapping_add(0x4646_4646_4646_4646) | w.wrapping_sub(0x3030_3030_3030_3030))
+        & 0x8080_8080_8080_8080;
+    (flags.trailing_zeros() / 8) as usize
+}
+
+/// Value of the eight decimal digits (byte values 0 to 9) of the little-endian word `v`, the
+/// first byte the most significant: combined pairwise with three multiplications, the known
+/// SWAR conversion (as in `fast-float`).
+#[inline(always)]
+fn eight_digits(v: u64) -> u64 {
+    let v = v.wrapping_mul(10).wrapping_add(v >> 8);
+    let lo = (v & 0x0000_00FF_0000_00FF).wrapping_mul(100 + (1_000_000 << 32));
+    let hi = ((v >> 16) & 0x0000_00FF_0000_00FF).wrapping_mul(1 + (10_000 << 32));
+    lo.wrapping_add(hi) >> 32
+}
+
+/// Value of the first `n` (0 to 8) ASCII digits of the little-endian word `w`: the digits are
+/// shifted to the top bytes (zeros below them are leading zero digits, which change nothing).
+#[inline(always)]
+fn digits_value(w: u64, n: usize) -> u64 {
+    eight_digits(
+        w.wrapping_sub(0x3030_3030_3030_3030)
+            .checked_shl(64 - 8 * n as u32)
+            .unwrap_or(0),
+    )
+}
+
+/// [`digit_run`] eight bytes at a time while eight bytes remain: no branch per digit, whose
+/// exit would be mispredicted on about every field (the digit counts of a dump column vary),
+/// and no serial multiply-add chain per digit. The bytes after the digits (the rest of the
+/// line and the lines after it) are only looked at, never used.
+#[inline(always)]
+fn digit_words(b: &[u8], mut i: usize, mut m: u64) -> (u64, usize) {
+    while let Some(w) = b.get(i..i.wrapping_add(8)) {
+        let w = u64::from_le_bytes(w.try_into().unwrap_or_default());
+        let n = leading_digits(w);
+        m = m
+            .wrapping_mul(POW10_U64[n])
+            .wrapping_add(digits_value(w, n));
+        i = i.wrapping_add(n);
+        if n < 8 {
+            return (m, i);
+        }
+    }
+    digit_run(b, i, m)
 }
 
 /// Clinger's fast path for the plain decimals LAMMPS prints (`-1.23456e-05`, `0.5`, `42`):
@@ -44,12 +110,12 @@ fn parse_plain(b: &[u8]) -> Option<(f64, usize)> {
     let first = b.first().copied().unwrap_or(0);
     let neg = first == b'-';
     let start = usize::from(neg | (first == b'+'));
-    let (mut m, mut i) = digit_run(b, start, 0);
+    let (mut m, mut i) = digit_words(b, start, 0);
     let mut digits = i.wrapping_sub(start);
     let mut e: i32 = 0;
     if b.get(i) == Some(&b'.') {
         let frac = i.wrapping_add(1);
-        let (m2, j) = digit_run(b, frac, m);
+        let (m2, j) = digit_words(b, frac, m);
         let n = j.wrapping_sub(frac);
         m = m2;
         i = j;
@@ -78,13 +144,66 @@ fn parse_plain(b: &[u8]) -> Option<(f64, usize)> {
     let scale = *POW10.get(e.unsigned_abs() as usize)?;
     let v = m as f64;
     let v = if e < 0 { v / scale } else { v * scale };
-    Some((if neg { -v } else { v }, i))
+    // The sign bit set by integer operations: `if neg { -v }` compiles to a branch.
+    Some((f64::from_bits(v.to_bits() | u64::from(neg) << 63), i))
 }
 
-/// Parses the float at the start of `b`: the fast path, else `fast-float2`.
-#[inline]
+/// Eight bytes of `b` from `i` as a little-endian word, if there are eight.
+#[inline(always)]
+fn word_at(b: &[u8], i: usize) -> Option<u64> {
+    let w = b.get(i..i.wrapping_add(8))?;
+    Some(u64::from_le_bytes(w.try_into().unwrap_or_default()))
+}
+
+/// The shape `%g` gives most dump values, `[-]d.ddd` with at most 8 digits in all (at least
+/// one on each side of the point) and no exponent, in two eight-byte words and no loop: both
+/// digit runs are put side by side in one word and converted at once; the mantissa is below
+/// 10^8 and the divisor an exact power of ten, so the one division is correctly rounded.
+/// Anything else, or fewer than eight bytes left after the point, returns `None` for
+/// [`parse_plain`]. Fewer operations than that general fast path, which is what counts here:
+/// the row loop is bound by the number of instructions per field, not by the division.
+#[inline(always)]
+fn parse_point(b: &[u8]) -> Option<(f64, usize)> {
+    let neg = b.first() == Some(&b'-');
+    let p = usize::from(neg);
+    let w = word_at(b, p)?;
+    let n1 = leading_digits(w);
+    if n1.wrapping_sub(1) >= 7 || (w >> (8 * n1)) & 0xFF != u64::from(b'.') {
+        return None;
+    }
+    let q = p + n1 + 1;
+    let w2 = word_at(b, q)?;
+    let n2 = leading_digits(w2);
+    let end = q + n2;
+    if n2 == 0 || n1 + n2 > 8 || b.get(end).is_some_and(|&x| (x | 0x20) == b'e') {
+        return None;
+    }
+    // The integer digits right above the fraction's, both at the top of one word (1 <= n1,
+    // n2 <= 7 here, so every shift is below 64).
+    const ZEROS: u64 = 0x3030_3030_3030_3030;
+    let int = w.wrapping_sub(ZEROS) << (64 - 8 * n1) >> (8 * n2);
+    let frac = w2.wrapping_sub(ZEROS) << (64 - 8 * n2);
+    let m = eight_digits(int | frac);
+    let v = m as f64 / POW10[n2];
+    Some((f64::from_bits(v.to_bits() | u64::from(neg) << 63), end))
+}
+
+/// Parses the float at the start of `b`: the fast paths, else `fast-float2`.
+#[inline(always)]
 fn parse_float(b: &[u8]) -> Option<(f64, usize)> {
-    parse_plain(b).or_else(|| fast_float2::parse_partial::<f64, _>(b).ok())
+    if let Some(p) = parse_point(b) {
+        return Some(p);
+    }
+    match parse_plain(b) {
+        Some(p) => Some(p),
+        None => parse_general(b),
+    }
+}
+
+/// The general case, out of line: rare in a dump, and kept out of the row loop's code.
+#[inline(never)]
+fn parse_general(b: &[u8]) -> Option<(f64, usize)> {
+    fast_float2::parse_partial::<f64, _>(b).ok()
 }
 
 /// How a column is parsed.
@@ -112,32 +231,49 @@ fn is_sep(b: u8) -> bool {
     b == b' ' || b == b'\t' || b == b'\r'
 }
 
-/// Length of the field at the start of `s` (up to the first space, tab or CR, or the end),
-/// eight bytes at a time: a skipped column costs a few operations per eight bytes.
+/// Bytes that end a field: a separator or the newline.
+#[inline(always)]
+fn is_end(b: u8) -> bool {
+    is_sep(b) || b == b'\n'
+}
+
+/// High bit set in each byte of the little-endian word `w` below 0x21, exact up to and
+/// including the first such byte (a borrow only runs past it); bytes >= 0x80 are left out by
+/// `!w`.
+#[inline(always)]
+fn below_0x21(w: &[u8]) -> u64 {
+    let w = u64::from_le_bytes(w.try_into().unwrap_or_default());
+    w.wrapping_sub(0x2121_2121_2121_2121) & !w & 0x8080_8080_8080_8080
+}
+
+/// Length of the field at the start of `s` (up to the first space, tab, CR or newline, or the
+/// end), sixteen bytes at a time with no branch on where in them the field ends (dump fields
+/// are 1 to 12 bytes long, varying from line to line: a branch per eight bytes mispredicted
+/// about every other skipped field).
 #[inline]
 fn field_len(s: &[u8]) -> usize {
     let mut k = 0;
-    while let Some(w) = s.get(k..k + 8) {
-        let w = u64::from_le_bytes(w.try_into().unwrap_or_default());
-        // High bit set in each byte below 0x21, exact up to and including the first such byte
-        // (a borrow only runs past it); bytes >= 0x80 are left out by `!w`.
-        let low = w.wrapping_sub(0x2121_2121_2121_2121) & !w & 0x8080_8080_8080_8080;
+    while let Some(w) = s.get(k..k + 16) {
+        let low = u128::from(below_0x21(&w[..8])) | u128::from(below_0x21(&w[8..])) << 64;
         if low != 0 {
             k += (low.trailing_zeros() / 8) as usize;
             break;
         }
-        k += 8;
+        k += 16;
     }
-    // Byte by byte from there: the tail shorter than eight bytes, or a control character
+    // Byte by byte from there: the tail shorter than sixteen bytes, or a control character
     // other than a separator inside the field.
     k + s[k..]
         .iter()
-        .position(|&x| is_sep(x))
+        .position(|&x| is_end(x))
         .unwrap_or(s.len() - k)
 }
 
 /// Parses `block` (its `lines` rows) with one `Kind` per column; `names` are the column names
-/// for messages. Each line is cut at its newline first, so the field loop never looks past it.
+/// for messages. The fields are walked through the whole block rather than line by line (no
+/// newline search per line): a newline before the last column, or a field running into one,
+/// is caught like any other short line, and after the last column the newline is usually the
+/// very next byte.
 pub(crate) fn parse_rows(
     file: &Path,
     block: &Block,
@@ -152,18 +288,9 @@ pub(crate) fn parse_rows(
         floats: (0..nfloat).map(|_| Vec::with_capacity(rows)).collect(),
     };
     let ncol = kinds.len();
-    let mut rest = block.data();
+    let mut s = block.data();
     for row in 0..rows {
         let line_no = block.first_line + row as u64;
-        let full = match memchr::memchr(b'\n', rest) {
-            Some(k) => {
-                let (l, r) = rest.split_at(k);
-                rest = &r[1..];
-                l
-            }
-            None => std::mem::take(&mut rest),
-        };
-        let mut s = full;
         for (c, kind) in kinds.iter().enumerate() {
             match s {
                 // The usual single space before a field: no loop.
@@ -174,7 +301,7 @@ pub(crate) fn parse_rows(
                         .position(|&x| x != b' ' && x != b'\t')
                         .unwrap_or(s.len());
                     s = &s[blanks..];
-                    if matches!(s.first(), None | Some(b'\r')) {
+                    if matches!(s.first(), None | Some(b'\r' | b'\n')) {
                         return Err(ReadError::format(
                             file,
                             line_no,
@@ -185,7 +312,7 @@ pub(crate) fn parse_rows(
             }
             let used = match *kind {
                 Kind::Float(i) => match parse_float(s) {
-                    Some((v, k)) if s.get(k).is_none_or(|&x| is_sep(x)) => {
+                    Some((v, k)) if s.get(k).is_none_or(|&x| is_end(x)) => {
                         if !v.is_finite() {
                             return Err(ReadError::format(
                                 file,
@@ -204,7 +331,7 @@ pub(crate) fn parse_rows(
                     _ => None,
                 },
                 Kind::Int(i) => match atoi_simd::parse_prefix_pos::<u64, false>(s) {
-                    Ok((v, k)) if s.get(k).is_none_or(|&x| is_sep(x)) => {
+                    Ok((v, k)) if s.get(k).is_none_or(|&x| is_end(x)) => {
                         out.ints[i].push(v);
                         Some(k)
                     }
@@ -229,14 +356,22 @@ pub(crate) fn parse_rows(
             };
             s = &s[used..];
         }
-        if !s.iter().all(|&x| is_sep(x)) {
-            let extra = s.split(|&x| is_sep(x)).filter(|t| !t.is_empty()).count();
+        // The line's end: usually its newline right after the last field.
+        if let [b'\n', r @ ..] = s {
+            s = r;
+            continue;
+        }
+        let k = memchr::memchr(b'\n', s).unwrap_or(s.len());
+        let (tail, r) = s.split_at(k);
+        if !tail.iter().all(|&x| is_sep(x)) {
+            let extra = tail.split(|&x| is_sep(x)).filter(|t| !t.is_empty()).count();
             return Err(ReadError::format(
                 file,
                 line_no,
                 format!("expected {ncol} columns, found {}", ncol + extra),
             ));
         }
+        s = r.get(1..).unwrap_or_default();
     }
     Ok(out)
 }
@@ -267,27 +402,35 @@ mod tests {
             state ^= state << 17;
             state
         };
-        let mut checked = 0;
+        let (mut checked, mut pointed) = (0, 0);
         for _ in 0..20_000 {
             let bits = next();
             let v = f64::from_bits(bits >> 2) * if bits & 1 == 1 { -1.0 } else { 1.0 };
             let mag = 10f64.powi((next() % 40) as i32 - 20);
             let x = v.fract() * mag;
+            let prec = (next() % 9) as usize;
             for s in [
                 format!("{x}"),
                 format!("{x:e}"),
                 format!("{x:.5e}"),
                 format!("{x:.3}"),
                 format!("{:.0}", x * 1e3),
+                format!("{:.*}", prec, x),
             ] {
                 let want = fast_float2::parse_partial::<f64, _>(s.as_bytes()).unwrap();
-                let got = parse_float(s.as_bytes()).unwrap();
-                assert_eq!(got.1, want.1, "{s}");
-                assert_eq!(got.0.to_bits(), want.0.to_bits(), "{s}");
-                checked += usize::from(parse_plain(s.as_bytes()).is_some());
+                // Alone (the byte-by-byte digit runs) and followed by more of a dump (the
+                // eight-byte words, which look past the field).
+                for text in [s.clone(), format!("{s}\n12345678 9"), format!("{s} 0.25")] {
+                    let got = parse_float(text.as_bytes()).unwrap();
+                    assert_eq!(got.1, want.1, "{text}");
+                    assert_eq!(got.0.to_bits(), want.0.to_bits(), "{text}");
+                    checked += usize::from(parse_plain(text.as_bytes()).is_some());
+                    pointed += usize::from(parse_point(text.as_bytes()).is_some());
+                }
             }
         }
-        assert!(checked > 30_000, "fast path taken {checked} times");
+        assert!(checked > 90_000, "fast path taken {checked} times");
+        assert!(pointed > 15_000, "point path taken {pointed} times");
         for s in [
             "1e",
             "1.5e+",
@@ -308,6 +451,28 @@ mod tests {
     }
 
     #[test]
+    fn word_digits_agree_with_the_byte_loop() {
+        let alphabet = b"0123456789019.e- \n/:\x00\xff";
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for len in 0..30 {
+            for _ in 0..300 {
+                let s: Vec<u8> = (0..len)
+                    .map(|_| {
+                        state ^= state << 13;
+                        state ^= state >> 7;
+                        state ^= state << 17;
+                        alphabet[(state % alphabet.len() as u64) as usize]
+                    })
+                    .collect();
+                for (i, m) in [(0, 0), (1, 7), (2, 123)] {
+                    let i = i.min(s.len());
+                    assert_eq!(digit_words(&s, i, m), digit_run(&s, i, m), "{s:?} {i}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn parses_ints_and_floats_with_crlf_and_tabs() {
         let kinds = [Kind::Int(0), Kind::Float(0), Kind::Float(1)];
         let p = parse_rows(
@@ -324,7 +489,7 @@ mod tests {
 
     #[test]
     fn field_len_matches_a_byte_scan() {
-        let alphabet = b"0123456789.-e \t\r\x0bx\xc3\xa9\x80\x7f";
+        let alphabet = b"0123456789.-e \t\r\n\x0bx\xc3\xa9\x80\x7f";
         let mut state = 0x9e37_79b9_7f4a_7c15u64;
         for len in 0..40 {
             for _ in 0..200 {
@@ -336,7 +501,7 @@ mod tests {
                         alphabet[(state % alphabet.len() as u64) as usize]
                     })
                     .collect();
-                let want = s.iter().position(|&x| is_sep(x)).unwrap_or(s.len());
+                let want = s.iter().position(|&x| is_end(x)).unwrap_or(s.len());
                 assert_eq!(field_len(&s), want, "{s:?}");
             }
         }
