@@ -64,6 +64,9 @@ pub struct TableTwoRunRow {
     pub paper_system: Option<String>,
     /// Why there are no paper values (empty when there are).
     pub paper_note: String,
+    /// Numerical settings that differ from Table I's (the time step), which do not stop the
+    /// comparison; empty when there are none.
+    pub numerics_note: String,
     /// Stress ratio k, level in the central region.
     pub k_fitted: Compared,
     /// A of v_r = -A/r (Eq. 4), cm^2/s.
@@ -101,8 +104,9 @@ pub struct TableTwoFromRuns {
 }
 
 /// The Table II row a scene can be compared with: the catalogued system of its name, if the
-/// scene is that system at its scale (seed aside). Returns the row or the reason there is
-/// none.
+/// scene is that system at its scale (seed and time step aside: the time step is numerics, and
+/// `bench settings` measured t_col/15 inside the statistical error). Returns the row or the
+/// reason there is none.
 pub fn paper_row(scene: &HopperScene) -> Result<std::result::Result<TableTwoRow, String>> {
     let base = scene.name.split('-').next().unwrap_or(&scene.name);
     let catalogued = match system(base) {
@@ -114,6 +118,7 @@ pub fn paper_row(scene: &HopperScene) -> Result<std::result::Result<TableTwoRow,
     };
     let mut want = catalogued.at_scale(scene.scale);
     want.seed = scene.seed;
+    want.dt = scene.dt;
     if want != *scene {
         return Ok(Err(format!(
             "scene `{}` differs from Table I's {base} at {} scale",
@@ -139,6 +144,26 @@ fn a_savage_se(s: &SystemResult) -> Option<f64> {
     Some(0.5 * (a(k + se)? - a(k - se)?).abs())
 }
 
+/// The time step against Table I's, when it differs (e.g. `dt 3.33e-6 s = t_col/15; Table I
+/// 1e-6 s = t_col/50`).
+fn numerics_note(scene: &HopperScene) -> String {
+    let base = scene.name.split('-').next().unwrap_or(&scene.name);
+    let Ok(catalogued) = system(base) else {
+        return String::new();
+    };
+    if (scene.dt - catalogued.dt).abs() <= 1e-12 * catalogued.dt {
+        return String::new();
+    }
+    let t_col = scene.collision_time();
+    format!(
+        "dt {:.3e} s = t_col/{:.0} (Table I: {:.3e} s = t_col/{:.0})",
+        scene.dt,
+        t_col / scene.dt,
+        catalogued.dt,
+        t_col / catalogued.dt
+    )
+}
+
 /// One system's row.
 pub fn row(s: &SystemResult) -> Result<TableTwoRunRow> {
     let sum = &s.analysis.summary;
@@ -151,6 +176,7 @@ pub fn row(s: &SystemResult) -> Result<TableTwoRunRow> {
         runs: sum.runs,
         paper_system: p.map(|r| r.system.clone()),
         paper_note: paper.as_ref().err().cloned().unwrap_or_default(),
+        numerics_note: numerics_note(&s.scene),
         k_fitted: Compared::new(sum.k_fitted, sum.k_se, p.map(|r| r.k_fitted)),
         a_fitted: Compared::new(sum.a_fitted, sum.a_fitted_se, p.map(|r| r.a_fitted)),
         a_savage: Compared::new(sum.a_savage, a_savage_se(s), p.map(|r| r.a_savage)),
@@ -253,18 +279,43 @@ impl TableTwoFromRuns {
             })
             .collect();
         let mut s = markdown(&headers, &rows);
+        // One line for what every row shares, one per row for the rest.
+        let compared: Vec<&TableTwoRunRow> = self
+            .rows
+            .iter()
+            .filter(|r| r.paper_note.is_empty())
+            .collect();
+        let scales: Vec<&str> = compared.iter().map(|r| r.scale.as_str()).collect();
+        let shared_scale = compared.len() > 1 && scales.iter().all(|x| *x == scales[0]);
+        if shared_scale && scales[0] != "full" {
+            s.push_str(&format!(
+                "\nAll systems compared: {} scale, against the paper's full-scale values.\n",
+                scales[0]
+            ));
+        }
         for r in &self.rows {
             if !r.paper_note.is_empty() {
                 s.push_str(&format!(
                     "\n{}: no paper values ({}).\n",
                     r.system, r.paper_note
                 ));
-            } else if r.scale != "full" {
+            } else if r.scale != "full" && !shared_scale {
                 s.push_str(&format!(
                     "\n{}: {} scale, compared with the paper's full-scale values.\n",
                     r.system, r.scale
                 ));
             }
+        }
+        // Rows with the same numerics note share one line.
+        let mut notes: Vec<(&str, Vec<&str>)> = Vec::new();
+        for r in self.rows.iter().filter(|r| !r.numerics_note.is_empty()) {
+            match notes.iter_mut().find(|(n, _)| *n == r.numerics_note) {
+                Some((_, systems)) => systems.push(&r.system),
+                None => notes.push((&r.numerics_note, vec![&r.system])),
+            }
+        }
+        for (note, systems) in notes {
+            s.push_str(&format!("\n{}: {note}.\n", systems.join(", ")));
         }
         for f in &self.failures {
             s.push_str(&format!("\n{}: not analysed: {}\n", f.system, f.error));
@@ -353,6 +404,10 @@ impl TableTwoFromRuns {
             text(&|r| r.paper_note.clone()),
         ));
         cols.push(TableColumn::Str(
+            "numerics_note",
+            text(&|r| r.numerics_note.clone()),
+        ));
+        cols.push(TableColumn::Str(
             "error_source",
             text(&|r| r.error_source.clone()),
         ));
@@ -408,6 +463,16 @@ mod tests {
         let mut ci = s2.at_scale(crate::scene::Scale::Ci);
         ci.seed = 7;
         assert_eq!(paper_row(&ci).unwrap().unwrap().system, "S2");
+        // The time step is numerics: compared all the same, and said so.
+        let mut coarse = ci.clone();
+        coarse.dt = ci.dt * 10.0 / 3.0;
+        assert_eq!(paper_row(&coarse).unwrap().unwrap().system, "S2");
+        assert!(
+            numerics_note(&coarse).contains("t_col/15"),
+            "{}",
+            numerics_note(&coarse)
+        );
+        assert!(numerics_note(&ci).is_empty());
         let mut changed = ci.clone();
         changed.geometry.d0 = 0.9;
         assert!(
