@@ -56,12 +56,14 @@ fn table2_from_runs_beside_the_paper() {
     assert_eq!(rows.len(), 2);
     assert!(json["failures"].as_array().unwrap().is_empty());
 
-    // The same numbers as the single-run analysis of the same dumps.
+    // The same numbers as the single-run analysis of the same dumps (written outside the
+    // study: a saved analysis inside it would be one more system).
+    let elsewhere = tempfile::tempdir().unwrap();
     let single = hopper_fit(&[
         "--dumps",
         &format!("{RUN}/dumps"),
         "--out",
-        dir.path().join("single").to_str().unwrap(),
+        elsewhere.path().join("single").to_str().unwrap(),
         "--json",
         "--quiet",
     ]);
