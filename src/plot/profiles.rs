@@ -19,9 +19,23 @@ pub fn profile_series(
     mark: Mark,
     colour: usize,
 ) -> Series {
+    profile_series_within(name, avg, col, mark, colour, f64::INFINITY)
+}
+
+/// [`profile_series`] over the bins with r <= `r_max` only: the stress ratio is drawn up to
+/// the free surface, not in the few grains above it, where both stresses are near zero and
+/// their ratio is noise (it set a k axis from -5 to 10 in the sweeps).
+pub fn profile_series_within(
+    name: &str,
+    avg: &RunAverage,
+    col: fn(&CgFields) -> &Vec<f64>,
+    mark: Mark,
+    colour: usize,
+    r_max: f64,
+) -> Series {
     let m = &avg.mean;
     let keep: Vec<usize> = (0..m.len())
-        .filter(|&b| m.phi[b].is_finite() && m.phi[b] > 0.0)
+        .filter(|&b| m.phi[b].is_finite() && m.phi[b] > 0.0 && m.r[b] <= r_max)
         .collect();
     let pick = |c: &Vec<f64>| keep.iter().map(|&b| c[b]).collect::<Vec<f64>>();
     Series::new(name, &pick(&m.r), &pick(col(m)), mark, colour).with_y_err(&pick(col(&avg.se)))
@@ -74,7 +88,14 @@ pub fn profile_sweeps(name: &str, title: &str, sweeps: &[(String, Vec<SystemData
             });
             for (i, s) in systems.iter().enumerate() {
                 if let Some(avg) = &s.analysis.profile {
-                    p = p.with(profile_series(s.label, avg, *col, Mark::nth_marker(i), i));
+                    // k (the last quantity) inside the bed: r up to the measured free surface.
+                    let r_max = if q == 3 {
+                        s.analysis.summary.r2_cm
+                    } else {
+                        f64::INFINITY
+                    };
+                    let mark = Mark::nth_marker(i);
+                    p = p.with(profile_series_within(s.label, avg, *col, mark, i, r_max));
                 }
             }
             panels[q * cols + c] = Some(Panel::Xy(p));

@@ -217,14 +217,26 @@ where
     let (y0, y1) = match p.y.range {
         Some((a, b)) => (axis_value(p.y.log, a), axis_value(p.y.log, b)),
         None => {
-            let ys = data.iter().flat_map(|t| {
-                t.points
+            let values = || {
+                data.iter().flat_map(|t| {
+                    t.points
+                        .iter()
+                        .filter(|q| q.0 >= x0 && q.0 <= x1)
+                        .map(|q| q.1)
+                })
+            };
+            // Error bars widen the range unless one is longer than the values' own span: a
+            // near-empty bin's huge bar would flatten every curve, so such bars are clipped
+            // at the panel's edge instead.
+            let (va, vb) = range_of(values());
+            let span = vb - va;
+            let bars = data.iter().flat_map(|t| {
+                t.y_bars
                     .iter()
-                    .filter(|q| q.0 >= x0 && q.0 <= x1)
-                    .map(|q| q.1)
-                    .chain(t.y_bars.iter().flat_map(|b| [b.1, b.2]))
+                    .filter(move |b| !(span > 0.0) || b.2 - b.1 <= span)
+                    .flat_map(|b| [b.1, b.2])
             });
-            let (a, b) = range_of(ys);
+            let (a, b) = range_of(values().chain(bars));
             padded(a, b, p.y.log)
         }
     };
@@ -284,6 +296,7 @@ where
         let thin = c.stroke_width(1);
         for &(x, lo, hi) in &t.y_bars {
             let mid = 0.5 * (lo + hi);
+            let (lo, hi) = (lo.max(y0), hi.min(y1));
             chart
                 .draw_series(std::iter::once(ErrorBar::new_vertical(
                     x, lo, mid, hi, thin, 8,

@@ -79,17 +79,19 @@ impl Parameter {
         }
     }
 
-    /// Legend text of one system in a sweep of this parameter.
-    pub fn legend(self, s: &HopperScene) -> String {
+    /// Legend text of one system, named `label` (its folder in the study), in a sweep of
+    /// this parameter. The folder name rather than the scene's: two engines' runs of one
+    /// scene (LAMMPS and native) differ only there.
+    pub fn legend(self, label: &str, s: &HopperScene) -> String {
         let v = self.value(s);
         match self {
-            Parameter::D0 => format!("{}: d0 = {v} cm", s.name),
-            Parameter::ThetaW => format!("{}: θ_w = {v}°", s.name),
-            Parameter::ThetaWFixedR1 => format!("{}: θ_w = {v}°, d0 = {}", s.name, s.geometry.d0),
-            Parameter::FillHeight => format!("{}: r2 - r1 = {v:.1} cm", s.name),
-            Parameter::MuP => format!("{}: μ_p = {v}", s.name),
-            Parameter::Kn => format!("{}: k_n = {v:.3e}", s.name),
-            Parameter::Dp => format!("{}: d_p = {v} cm", s.name),
+            Parameter::D0 => format!("{label}: d0 = {v} cm"),
+            Parameter::ThetaW => format!("{label}: θ_w = {v}°"),
+            Parameter::ThetaWFixedR1 => format!("{label}: θ_w = {v}°, d0 = {}", s.geometry.d0),
+            Parameter::FillHeight => format!("{label}: r2 - r1 = {v:.1} cm"),
+            Parameter::MuP => format!("{label}: μ_p = {v}"),
+            Parameter::Kn => format!("{label}: k_n = {v:.3e}"),
+            Parameter::Dp => format!("{label}: d_p = {v} cm"),
         }
     }
 }
@@ -176,7 +178,7 @@ pub fn sweeps(systems: &[SystemData]) -> Vec<Sweep> {
             });
             let labels = members
                 .iter()
-                .map(|&i| p.legend(systems[i].scene))
+                .map(|&i| p.legend(systems[i].label, systems[i].scene))
                 .collect();
             Some(Sweep {
                 parameter: p,
