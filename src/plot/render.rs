@@ -233,7 +233,7 @@ where
             let bars = data.iter().flat_map(|t| {
                 t.y_bars
                     .iter()
-                    .filter(move |b| !(span > 0.0) || b.2 - b.1 <= span)
+                    .filter(move |b| span.is_nan() || span <= 0.0 || b.2 - b.1 <= span)
                     .flat_map(|b| [b.1, b.2])
             });
             let (a, b) = range_of(values().chain(bars));
