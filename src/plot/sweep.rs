@@ -9,6 +9,7 @@ use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, XyPanel};
 use super::style::label;
 use super::{Made, SystemData, skip};
 use crate::fit::exit_stress_fraction;
+use crate::fit::linear::fit_line;
 use crate::scene::HopperScene;
 
 /// A parameter the paper varies from the base case (Table I).
@@ -333,65 +334,107 @@ pub fn sweep_figures(systems: &[SystemData]) -> Vec<Made> {
     out
 }
 
-/// Fig. 7: sigma_rr at the exit against d0 and theta_w (a) and against mu_p (b), and the
-/// fraction of the maximum it is (c), with +- one standard error.
+/// The paper's fit of a Fig. 7 panel through `(x, y)`: a straight line, or for mu_p an
+/// exponential `y = y0 exp(b x)` (a line through ln y). `None` with fewer than 3 points or a
+/// failed fit.
+fn exit_stress_fit(x: &[f64], y: &[f64], exponential: bool) -> Option<(String, f64, f64)> {
+    if x.len() < 3 {
+        return None;
+    }
+    if exponential {
+        if y.iter().any(|&v| v <= 0.0) {
+            return None;
+        }
+        let ln: Vec<f64> = y.iter().map(|v| v.ln()).collect();
+        let f = fit_line("exit stress, exponential fit", x, &ln).ok()?;
+        let (y0, b) = (f.params[0].exp(), f.params[1]);
+        Some((format!("fit: {y0:.0} exp({b:.2} x)"), y0, b))
+    } else {
+        let f = fit_line("exit stress, straight-line fit", x, y).ok()?;
+        let (a, b) = (f.params[0], f.params[1]);
+        Some((format!("fit: {a:.0} {:+.0} x", b), a, b))
+    }
+}
+
+/// Fig. 7: sigma_rr at the exit against d0, theta_w and mu_p with +- one standard error and
+/// the paper's fits (straight lines; exponential for mu_p), and the fraction of the maximum
+/// it is, one row per sweep.
 fn fig07_exit_stress_sweeps(all: &[Sweep], systems: &[SystemData]) -> Made {
     const NAME: &str = "fig07_exit_stress_sweeps";
     let mut panels = Vec::new();
-    for (caption, which) in [
-        (
-            "(a) exit stress against hopper parameters",
-            &[Parameter::D0, Parameter::ThetaW][..],
-        ),
-        ("(b) exit stress against μ_p", &[Parameter::MuP][..]),
-    ] {
-        for s in pick(all, which) {
-            let mut x = Vec::new();
-            let mut y = Vec::new();
-            let mut e = Vec::new();
-            let mut f = Vec::new();
-            for &i in &s.members {
-                let sys = &systems[i];
-                let Some(avg) = &sys.analysis.profile else {
-                    continue;
-                };
-                let m = &avg.mean;
-                if let Ok(ex) = exit_stress_fraction(
-                    &m.r,
-                    &m.sigma_rr,
-                    Some(&avg.se.sigma_rr),
-                    sys.scene.geometry.r1(),
-                ) {
-                    x.push(s.parameter.value(sys.scene));
-                    y.push(ex.sigma_exit);
-                    e.push(
-                        m.r.iter()
-                            .position(|&r| r == ex.r_exit)
-                            .map_or(f64::NAN, |b| avg.se.sigma_rr[b]),
-                    );
-                    f.push(ex.fraction);
-                }
-            }
-            if x.len() < 2 {
+    for s in pick(all, &[Parameter::D0, Parameter::ThetaW, Parameter::MuP]) {
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        let mut e = Vec::new();
+        let mut f = Vec::new();
+        let mut f_se = Vec::new();
+        for &i in &s.members {
+            let sys = &systems[i];
+            let Some(avg) = &sys.analysis.profile else {
                 continue;
+            };
+            let m = &avg.mean;
+            if let Ok(ex) = exit_stress_fraction(
+                &m.r,
+                &m.sigma_rr,
+                Some(&avg.se.sigma_rr),
+                sys.scene.geometry.r1(),
+            ) {
+                x.push(s.parameter.value(sys.scene));
+                y.push(ex.sigma_exit);
+                e.push(
+                    m.r.iter()
+                        .position(|&r| r == ex.r_exit)
+                        .map_or(f64::NAN, |b| avg.se.sigma_rr[b]),
+                );
+                f.push(ex.fraction);
+                f_se.push(ex.fraction_se);
             }
-            panels.push(Panel::Xy(
-                XyPanel::new(
-                    &format!("{caption}: {}", s.parameter.caption()),
-                    Axis::linear(s.parameter.axis()),
-                    Axis::linear("σ_rr(r1) (dyn/cm²)"),
-                )
-                .with(Series::new("exit stress", &x, &y, Mark::LineCircle, 0).with_y_err(&e)),
-            ));
-            panels.push(Panel::Xy(
-                XyPanel::new(
-                    &format!("exit / max σ_rr: {}", s.parameter.caption()),
-                    Axis::linear(s.parameter.axis()),
-                    Axis::linear("σ_rr(r1) / σ_rr,max (-)"),
-                )
-                .with(Series::new("fraction", &x, &f, Mark::LineCircle, 1)),
+        }
+        if x.len() < 2 {
+            continue;
+        }
+        let first = panels.len();
+        let letter = |k: usize| (b'a' + (first + k) as u8) as char;
+        let caption = s.parameter.caption();
+        let mut stress = XyPanel::new(
+            &format!("({}) exit stress: {caption}", letter(0)),
+            Axis::linear(s.parameter.axis()),
+            Axis::linear("σ_rr(r1) (dyn/cm²)"),
+        )
+        .with(Series::new("exit stress", &x, &y, Mark::Circle, 0).with_y_err(&e));
+        let exponential = s.parameter == Parameter::MuP;
+        if let Some((label, a, b)) = exit_stress_fit(&x, &y, exponential) {
+            let (lo, hi) = x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
+                    (l.min(v), h.max(v))
+                });
+            stress = stress.with(Series::curve(
+                &label,
+                lo,
+                hi,
+                40,
+                move |v| {
+                    if exponential {
+                        a * (b * v).exp()
+                    } else {
+                        a + b * v
+                    }
+                },
+                Mark::Line,
+                0,
             ));
         }
+        panels.push(Panel::Xy(stress));
+        panels.push(Panel::Xy(
+            XyPanel::new(
+                &format!("({}) exit / max σ_rr: {caption}", letter(1)),
+                Axis::linear(s.parameter.axis()),
+                Axis::linear("σ_rr(r1) / σ_rr,max (-)"),
+            )
+            .with(Series::new("fraction", &x, &f, Mark::Circle, 1).with_y_err(&f_se)),
+        ));
     }
     if panels.is_empty() {
         return Err(skip(
@@ -404,7 +447,7 @@ fn fig07_exit_stress_sweeps(all: &[Sweep], systems: &[SystemData]) -> Made {
     }
     Ok(Figure::new(
         NAME,
-        "Fig. 7 analogue: stress at the exit against system parameters",
+        "Fig. 7 analogue: stress at the exit against system parameters (fits: straight lines; exponential for μ_p)",
         2,
         panels,
     ))
