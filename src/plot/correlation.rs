@@ -235,13 +235,13 @@ pub fn fig15_velocity_constant(systems: &[SystemData]) -> Made {
                 .with_y_err(&me),
             );
         }
-        // A falls with mu_p and d_p (the upper right is free) and rises with r1 and r2
-        // (the lower right is free).
+        // A falls with mu_p and d_p (the upper right is free) and rises with r1 and r2 (the
+        // upper left is free; the lower right holds reduced-scale runs below the paper's).
         panels.push(Panel::Xy(panel.legend_at(
             if p.params.contains(&Parameter::MuP) || p.params.contains(&Parameter::Dp) {
                 LegendAt::UpperRight
             } else {
-                LegendAt::LowerRight
+                LegendAt::UpperLeft
             },
         )));
     }

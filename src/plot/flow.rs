@@ -6,6 +6,7 @@ use super::style::label;
 use super::{Made, SystemData, skip};
 use crate::analysis::{Analysis, RunResult};
 use crate::cg::flow::count_rate;
+use crate::scene::HopperScene;
 
 const NAME: &str = "fig03_dndt";
 /// Half-width (s) of the local slope giving dN/dt, as in the analysis's count table.
@@ -95,7 +96,9 @@ fn source_name(r: &RunResult) -> String {
 }
 
 /// A panel of Fig. 3 across systems: dN/dt against time since the orifice opened (the
-/// first run of each system), one curve per system; `None` with fewer than 2 count series.
+/// first run of each system), one curve per system, from just before the opening (the arc cut
+/// before it removes grains at once and would dwarf the discharge); `None` with fewer than 2
+/// count series.
 pub fn dndt_panel(systems: &[SystemData], caption: &str) -> Option<XyPanel> {
     let mut p = XyPanel::new(
         caption,
@@ -107,18 +110,26 @@ pub fn dndt_panel(systems: &[SystemData], caption: &str) -> Option<XyPanel> {
         let Some(r) = s.analysis.runs.iter().find(|r| r.count.len() > 2) else {
             continue;
         };
-        let t0 = open_time(r);
-        let t: Vec<f64> = r.count.t.iter().map(|t| t - t0).collect();
+        let t0 = open_time(s.scene);
         let dndt = count_rate(&r.count, RATE_HALF_SPAN_S);
-        p = p.with(Series::new(s.label, &t, &dndt, Mark::Line, i));
+        let (t, rate): (Vec<f64>, Vec<f64>) = r
+            .count
+            .t
+            .iter()
+            .zip(&dndt)
+            .filter(|(t, _)| **t >= t0 - BEFORE_OPEN_S)
+            .map(|(t, d)| (t - t0, *d))
+            .unzip();
+        p = p.with(Series::new(s.label, &t, &rate, Mark::Line, i));
     }
     (p.series.len() >= 2).then_some(p)
 }
 
-/// Time the discharge starts: the last count before N first drops, else the first time.
-fn open_time(r: &RunResult) -> f64 {
-    let c = &r.count;
-    (1..c.len())
-        .find(|&i| c.n[i] < c.n[0])
-        .map_or(c.t[0], |i| c.t[i - 1])
+/// How much of the time before the opening Fig. 3's sweeps show (s).
+const BEFORE_OPEN_S: f64 = 0.01;
+
+/// Time the orifice opens: the fill and cut settling phases of the protocol, which the deck
+/// and the native engine both run from t = 0 (the count series' time axis).
+fn open_time(scene: &HopperScene) -> f64 {
+    scene.protocol.settle_fill_s + scene.protocol.settle_cut_s
 }
