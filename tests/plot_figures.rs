@@ -271,3 +271,55 @@ fn plot_reads_several_study_folders_and_saved_analyses() {
         "{err}"
     );
 }
+
+/// The figures across systems, as `plot::sweep_figures` and `plot::correlation` name them.
+const SWEEP_FIGURES: [&str; 11] = [
+    "fig03_dndt_sweeps",
+    "fig05_geometry_sweeps",
+    "fig06_particle_sweeps",
+    "fig07_exit_stress_sweeps",
+    "fig08_static_sweeps",
+    "fig09_mu_phi_of_i_hopper",
+    "fig10_mu_phi_of_i_particles",
+    "fig11_rheology_vs_mu_p",
+    "fig14_mu_i_vs_data_mu_p",
+    "fig15_velocity_constant",
+    "fig16_mass_flow_rate",
+];
+
+#[test]
+fn the_committed_native_study_makes_every_sweep_figure() {
+    // The ci-scale study of S1-S31 is saved analyses only (no dumps): about 1 s to read.
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/native/ci-study");
+    let out = tempfile::tempdir().unwrap();
+    let o = Command::new(BIN)
+        .args([
+            "plot",
+            "--no-bench",
+            "--quiet",
+            "--per-system",
+            "none",
+            "--runs",
+        ])
+        .arg(&study)
+        .arg("--out")
+        .arg(out.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for stem in SWEEP_FIGURES {
+        check_figure(out.path(), stem);
+        assert!(!stdout.contains(&format!("{stem} skipped")), "{stdout}");
+    }
+    // --per-system none: no system folders.
+    let dirs = std::fs::read_dir(out.path())
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().is_dir())
+        .count();
+    assert_eq!(dirs, 0);
+}

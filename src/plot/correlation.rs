@@ -12,6 +12,21 @@ use crate::scene::{HopperScene, system};
 use crate::theory::correlation::VelocityCorrelation;
 use crate::theory::table_two::{TableTwoRow, table_two};
 
+/// Most system names a legend entry lists before it abbreviates (a longer list runs out of
+/// the panel).
+const LEGEND_NAMES: usize = 10;
+
+/// The systems of a legend entry: all of them, or the count with the first and last.
+fn system_list<S: AsRef<str>>(names: &[S]) -> String {
+    let all: Vec<&str> = names.iter().map(AsRef::as_ref).collect();
+    match all.as_slice() {
+        [first, .., last] if all.len() > LEGEND_NAMES => {
+            format!("{} systems, {first} ... {last}", all.len())
+        }
+        _ => all.join(", "),
+    }
+}
+
 /// Table II with each row's full-scale scene (Table I).
 fn paper_rows() -> Vec<(TableTwoRow, HopperScene)> {
     table_two()
@@ -226,7 +241,7 @@ pub fn fig15_velocity_constant(systems: &[SystemData]) -> Made {
             let names: Vec<&str> = mine.iter().map(|m| m.0.label).collect();
             panel = panel.with(
                 Series::new(
-                    &format!("this work: {}", names.join(", ")),
+                    &format!("this work: {}", system_list(&names)),
                     &mx,
                     &my,
                     Mark::Circle,
@@ -403,7 +418,7 @@ pub fn fig16_mass_flow_rate(systems: &[SystemData]) -> Made {
         let names: Vec<&str> = ours.iter().map(|o| o.0.label).collect();
         panel = panel.with(
             Series::new(
-                &format!("this work: {}", names.join(", ")),
+                &format!("this work: {}", system_list(&names)),
                 &ox,
                 &oy,
                 Mark::Circle,
