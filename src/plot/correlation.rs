@@ -6,26 +6,11 @@
 use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, XyPanel};
 use super::style::label;
 use super::sweep::{Parameter, varied};
-use super::{Made, SystemData, skip};
+use super::{Made, SystemData, skip, system_list};
 use crate::fit::{CorrelationPoint, FlowPoint, fit_correlation, fit_exit_density};
 use crate::scene::{HopperScene, system};
 use crate::theory::correlation::VelocityCorrelation;
 use crate::theory::table_two::{TableTwoRow, table_two};
-
-/// Most system names a legend entry lists before it abbreviates (a longer list runs out of
-/// the panel).
-const LEGEND_NAMES: usize = 10;
-
-/// The systems of a legend entry: all of them, or the count with the first and last.
-fn system_list<S: AsRef<str>>(names: &[S]) -> String {
-    let all: Vec<&str> = names.iter().map(AsRef::as_ref).collect();
-    match all.as_slice() {
-        [first, .., last] if all.len() > LEGEND_NAMES => {
-            format!("{} systems, {first} ... {last}", all.len())
-        }
-        _ => all.join(", "),
-    }
-}
 
 /// Table II with each row's full-scale scene (Table I).
 fn paper_rows() -> Vec<(TableTwoRow, HopperScene)> {

@@ -66,6 +66,21 @@ impl std::fmt::Display for Skipped {
 /// A figure description, or why there is none.
 pub type Made = Result<Figure, Skipped>;
 
+/// Most system names a legend entry or title lists before it abbreviates (a longer list runs
+/// out of the panel).
+const LIST_NAMES: usize = 10;
+
+/// Systems for a legend entry or a title: all of them, or the count with the first and last.
+pub(crate) fn system_list<S: AsRef<str>>(names: &[S]) -> String {
+    let all: Vec<&str> = names.iter().map(AsRef::as_ref).collect();
+    match all.as_slice() {
+        [first, .., last] if all.len() > LIST_NAMES => {
+            format!("{} systems, {first} ... {last}", all.len())
+        }
+        _ => all.join(", "),
+    }
+}
+
 pub(crate) fn skip(figure: &str, missing: impl Into<String>) -> Skipped {
     Skipped {
         figure: figure.to_string(),
@@ -116,6 +131,15 @@ pub fn study_figures(
     let mut out = sweep::sweep_figures(systems);
     out.push(correlation::fig15_velocity_constant(systems));
     out.push(correlation::fig16_mass_flow_rate(systems));
+    // Beside the inclined plane, the hopper's base case(s) only (all of them when none is
+    // the base case): a study's every system would bury the inclined-plane points.
+    let scenes: Vec<&HopperScene> = systems.iter().map(|s| s.scene).collect();
+    let base: Vec<SystemData> = systems
+        .iter()
+        .filter(|s| sweep::varied(s.scene, &scenes) == Some(None))
+        .copied()
+        .collect();
+    let beside = if base.is_empty() { systems } else { &base };
     out.push(if inclined.is_empty() {
         Err(skip(
             INCLINED,
@@ -123,7 +147,7 @@ pub fn study_figures(
              `hopper-fit simulate --chute` or of chute.in)",
         ))
     } else {
-        rheology::fig09_rheology(systems, INCLINED, inclined)
+        rheology::fig09_rheology(beside, INCLINED, inclined)
     });
     out
 }

@@ -3,7 +3,7 @@
 
 use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, Span, XyPanel};
 use super::style::label;
-use super::{Made, SystemData, skip};
+use super::{Made, SystemData, skip, system_list};
 use crate::analysis::Analysis;
 use crate::fit::inclined_plane::RheologyPoint;
 use crate::fit::{CentralRegion, I_MIN, fit_jop};
@@ -39,6 +39,9 @@ fn rheology_bins(s: &SystemData) -> Vec<[f64; 5]> {
         })
         .collect()
 }
+
+/// Most systems whose fits of Eqs. 26 and 27 are named in the legend of Figs. 9 and 10.
+const FITS_IN_LEGEND: usize = 5;
 
 /// Figs. 9 and 10: mu(I) and phi(I) of each system's bins (markers, +- one se), the fits of
 /// Eqs. 26 and 27 over I > 0.02 (solid), the paper's inclined-plane Jop law (Eq. 28,
@@ -76,15 +79,19 @@ pub fn fig09_rheology(
         .legend_at(LegendAt::LowerLeft);
     mu.spans.push(below.clone());
     phi.spans.push(below);
+    // With many systems the fits go unnamed (Fig. 11 gives their constants), so that the
+    // legend stays inside the panel.
+    let many = data.len() > FITS_IN_LEGEND;
+    let fit_label = |text: String| if many { String::new() } else { text };
     for (i, (s, b)) in data.iter().enumerate() {
         let col = |j: usize| b.iter().map(|x| x[j]).collect::<Vec<f64>>();
-        let mark = Mark::nth_marker(i + 1);
+        let mark = Mark::nth_point(i);
         mu = mu.with(Series::new(s.label, &col(0), &col(1), mark, i).with_y_err(&col(2)));
         phi = phi.with(Series::new(s.label, &col(0), &col(3), mark, i).with_y_err(&col(4)));
         let sum = &s.analysis.summary;
         if let (Some(mu_s), Some(a)) = (sum.mu_s, sum.a) {
             mu = mu.with(Series::curve(
-                &format!("Eq. 26: {mu_s:.3} + {a:.2} I"),
+                &fit_label(format!("Eq. 26: {mu_s:.3} + {a:.2} I")),
                 I_MIN,
                 i_max,
                 50,
@@ -95,7 +102,7 @@ pub fn fig09_rheology(
         }
         if let (Some(phi0), Some(c)) = (sum.phi0, sum.c) {
             phi = phi.with(Series::curve(
-                &format!("Eq. 27: {phi0:.3} - {c:.2} I"),
+                &fit_label(format!("Eq. 27: {phi0:.3} - {c:.2} I")),
                 I_MIN,
                 i_max,
                 50,
@@ -165,6 +172,7 @@ pub fn fig09_rheology(
         }
     }
     let names: Vec<&str> = data.iter().map(|(s, _)| s.label).collect();
+    let names = [system_list(&names)];
     Ok(Figure::new(
         name,
         &format!(

@@ -112,6 +112,18 @@ impl Mark {
         ][i % 6]
     }
 
+    /// The `i`-th marker for scattered points (never joined by a line: the bins of mu(I)
+    /// are not ordered along I).
+    pub fn nth_point(i: usize) -> Mark {
+        [
+            Mark::Triangle,
+            Mark::Square,
+            Mark::Cross,
+            Mark::OpenCircle,
+            Mark::Circle,
+        ][i % 5]
+    }
+
     /// Whether points are joined by a line.
     pub fn has_line(self) -> bool {
         matches!(self, Mark::Line | Mark::Dashed | Mark::LineCircle)

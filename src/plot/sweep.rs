@@ -283,7 +283,8 @@ pub fn sweep_figures(systems: &[SystemData]) -> Vec<Made> {
     ));
     out.push(fig07_exit_stress_sweeps(&all, systems));
     out.push(static_sweeps(&all, systems));
-    // Figs. 9 and 10: rheology of the geometry (and stiffness) sweeps, then mu_p and d_p.
+    // Figs. 9 and 10: rheology of the geometry (and stiffness) sweeps, then mu_p and d_p,
+    // one column per sweep.
     for (name, which) in [
         (
             "fig09_mu_phi_of_i_hopper",
@@ -300,20 +301,10 @@ pub fn sweep_figures(systems: &[SystemData]) -> Vec<Made> {
         ),
     ] {
         let chosen = pick(&all, which);
-        let mut seen = Vec::new();
-        let mut data = Vec::new();
-        for s in &chosen {
-            for (i, m) in members(s, systems).into_iter().enumerate() {
-                if !seen.contains(&s.members[i]) {
-                    seen.push(s.members[i]);
-                    data.push(m);
-                }
-            }
-        }
         out.push(if chosen.is_empty() {
             Err(need(name, which))
         } else {
-            fig09_rheology(&data, name, &[])
+            rheology_sweeps(name, &chosen, systems)
         });
     }
     let mu_p = pick(&all, &[Parameter::MuP]);
@@ -332,6 +323,44 @@ pub fn sweep_figures(systems: &[SystemData]) -> Vec<Made> {
         }
     }
     out
+}
+
+/// Figs. 9 (c, d) and 10: mu(I) above phi(I), one column per sweep, each column the two
+/// panels of [`fig09_rheology`] on the sweep's systems.
+fn rheology_sweeps(name: &str, chosen: &[&Sweep], systems: &[SystemData]) -> Made {
+    let cols = chosen.len();
+    let mut mu = Vec::new();
+    let mut phi = Vec::new();
+    for (c, s) in chosen.iter().enumerate() {
+        let Ok(fig) = fig09_rheology(&members(s, systems), name, &[]) else {
+            continue;
+        };
+        let mut panels = fig.panels.into_iter();
+        if let (Some(Panel::Xy(mut m)), Some(Panel::Xy(mut p))) = (panels.next(), panels.next()) {
+            let caption = s.parameter.caption();
+            m.caption = format!("({}) μ(I): {caption}", (b'a' + c as u8) as char);
+            p.caption = format!("({}) φ(I): {caption}", (b'a' + (cols + c) as u8) as char);
+            mu.push(Panel::Xy(m));
+            phi.push(Panel::Xy(p));
+        }
+    }
+    if mu.is_empty() {
+        return Err(skip(
+            name,
+            "no sweep system has profile bins with a finite inertial number",
+        ));
+    }
+    let n = mu.len();
+    let captions: Vec<&str> = chosen.iter().map(|s| s.parameter.caption()).collect();
+    Ok(Figure::new(
+        name,
+        &format!(
+            "Figs. 9/10 analogue: μ and φ against I by sweep ({}); fits of Eqs. 26, 27 (solid) and the paper's Eq. 28 (dashed)",
+            captions.join(", ")
+        ),
+        n,
+        mu.into_iter().chain(phi).collect(),
+    ))
 }
 
 /// The paper's fit of a Fig. 7 panel through `(x, y)`: a straight line, or for mu_p an
