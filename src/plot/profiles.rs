@@ -412,6 +412,9 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
     ))
 }
 
+/// Most systems of Fig. 14 whose data and model are both named in the legend.
+const MODELS_IN_LEGEND: usize = 4;
+
 /// Fig. 14: the mu-I model (A fitted, fitted rheology) against the data for each system (the
 /// paper: a mu_p sweep); data as markers, the model as a line of the same colour.
 pub fn fig14_mu_i_vs_data(systems: &[SystemData]) -> Made {
@@ -440,15 +443,28 @@ pub fn fig14_mu_i_vs_data(systems: &[SystemData]) -> Made {
             1 | 3 => p = p.legend_at(LegendAt::LowerLeft),
             _ => {}
         }
+        // With many systems each is named once (its data); its model line has its colour.
+        let many = with.len() > MODELS_IN_LEGEND;
         for (i, s) in with.iter().enumerate() {
             let a = s.analysis;
             let avg = a.profile.as_ref().expect("filtered");
-            p = p.with(profile_series(
-                &format!("{} data", s.label),
+            let r_max = if q == 3 {
+                a.summary.r2_cm
+            } else {
+                f64::INFINITY
+            };
+            let data_name = if many {
+                s.label.to_string()
+            } else {
+                format!("{} data", s.label)
+            };
+            p = p.with(profile_series_within(
+                &data_name,
                 avg,
                 *col,
-                Mark::nth_marker(i + 1),
+                Mark::nth_point(i),
                 i,
+                r_max,
             ));
             let (r, y) = match q {
                 0 => {
@@ -461,22 +477,21 @@ pub fn fig14_mu_i_vs_data(systems: &[SystemData]) -> Made {
                 2 => (theory_col(a, 0), theory_col(a, 1)),
                 _ => (theory_col(a, 0), theory_col(a, 3)),
             };
-            p = p.with(Series::new(
-                &format!("{} μ-I", s.label),
-                &r,
-                &y,
-                Mark::Line,
-                i,
-            ));
+            let model_name = if many {
+                String::new()
+            } else {
+                format!("{} μ-I", s.label)
+            };
+            p = p.with(Series::new(&model_name, &r, &y, Mark::Line, i));
         }
         panels.push(Panel::Xy(p));
     }
-    Ok(Figure::new(
-        NAME,
-        "Fig. 14 analogue: μ-I model (A fitted, Eq. 18) against the data",
-        2,
-        panels,
-    ))
+    let title = if with.len() > MODELS_IN_LEGEND {
+        "Fig. 14 analogue: μ-I model (A fitted, Eq. 18; lines, each in its system's colour) against the data (markers)"
+    } else {
+        "Fig. 14 analogue: μ-I model (A fitted, Eq. 18) against the data"
+    };
+    Ok(Figure::new(NAME, title, 2, panels))
 }
 
 #[cfg(test)]
