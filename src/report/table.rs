@@ -101,38 +101,37 @@ pub fn read_table(path: &Path) -> Result<DataFrame> {
     }
 }
 
-/// Column `name` of `df` (read from `path`) as numbers; an empty cell is NaN. The error names
-/// the file, the column and, for a missing one, what the table was expected to be.
+/// Column `name` of `df` (read from `path`) cast to `to`; the error names the file, the
+/// column and, for a missing one, what the table was expected to be.
+fn cast_column(
+    df: &DataFrame,
+    name: &str,
+    path: &Path,
+    expected: &str,
+    to: &DataType,
+) -> Result<Column> {
+    df.column(name)
+        .map_err(|_| {
+            anyhow::anyhow!(
+                "{}: no column `{name}` (expected {expected})",
+                path.display()
+            )
+        })?
+        .cast(to)
+        .with_context(|| format!("{}: column `{name}` is not {to}", path.display()))
+}
+
+/// Column `name` of `df` (read from `path`) as numbers; an empty cell is NaN.
 pub fn f64_column(df: &DataFrame, name: &str, path: &Path, expected: &str) -> Result<Vec<f64>> {
-    let c = df.column(name).map_err(|_| {
-        anyhow::anyhow!(
-            "{}: no column `{name}` (expected {expected})",
-            path.display()
-        )
-    })?;
-    let c = c
-        .cast(&DataType::Float64)
-        .with_context(|| format!("{}: column `{name}` is not numeric", path.display()))?;
-    let ca = c
-        .f64()
-        .with_context(|| format!("{}: column `{name}` is not numeric", path.display()))?;
+    let c = cast_column(df, name, path, expected, &DataType::Float64)?;
+    let ca = c.f64()?;
     Ok(ca.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
 }
 
 /// Column `name` of `df` (read from `path`) as text; an empty cell is `""`.
 pub fn str_column(df: &DataFrame, name: &str, path: &Path, expected: &str) -> Result<Vec<String>> {
-    let c = df.column(name).map_err(|_| {
-        anyhow::anyhow!(
-            "{}: no column `{name}` (expected {expected})",
-            path.display()
-        )
-    })?;
-    let c = c
-        .cast(&DataType::String)
-        .with_context(|| format!("{}: column `{name}`", path.display()))?;
-    let ca = c
-        .str()
-        .with_context(|| format!("{}: column `{name}`", path.display()))?;
+    let c = cast_column(df, name, path, expected, &DataType::String)?;
+    let ca = c.str()?;
     Ok(ca.iter().map(|v| v.unwrap_or("").to_string()).collect())
 }
 
