@@ -164,3 +164,32 @@ fn table2_refuses_a_folder_without_runs() {
     let o = hopper_fit(&["table2"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("--runs DIR"));
 }
+
+#[test]
+fn table2_reads_several_folders_and_saved_analyses_as_one_study() {
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/native/ci-study");
+    let lammps = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/lammps");
+    let o = hopper_fit(&[
+        "table2",
+        "--runs",
+        lammps.to_str().unwrap(),
+        study.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    let names: Vec<&str> = rows.iter().map(|r| r["system"].as_str().unwrap()).collect();
+    assert_eq!(names[0], "S2-ci");
+    assert!(names.contains(&"S2") && names.contains(&"S30"), "{names:?}");
+    // The native study's time step is t_col/15: compared with the paper all the same, and said.
+    let s2 = rows.iter().find(|r| r["system"] == "S2").unwrap();
+    assert_eq!(s2["paper_system"], "S2");
+    assert!(
+        s2["numerics_note"].as_str().unwrap().contains("t_col/15"),
+        "{}",
+        s2["numerics_note"]
+    );
+    // Its k is Table II's within 5 % (2.216 against 2.28 when committed).
+    assert!(num(&s2["k_fitted"]["rel_diff"]).abs() < 0.05);
+}

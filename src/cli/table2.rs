@@ -8,7 +8,7 @@ use anyhow::{Result, bail};
 use clap::Args;
 use serde::Serialize;
 
-use crate::analysis::{RunOptions, StudyOptions, analyse_study};
+use crate::analysis::{RunOptions, StudyOptions, analyse_studies};
 use crate::cg::AnalysisOptions;
 use crate::report::table_two::table_two_from_study;
 use crate::scene::system;
@@ -19,12 +19,13 @@ use super::theory::{RHO_BULK_DEFAULT, markdown, savage_model};
 /// Arguments of `table2`.
 #[derive(Debug, Args)]
 pub struct Table2Args {
-    /// A folder of runs: DIR/<system>/<seed>/ (as `hopper-fit deck --all` and the LAMMPS
-    /// runner, or `hopper-fit simulate --out DIR/<system>/<seed>`, write them), or
-    /// DIR/<system>/ holding one run. Each system's seeds are averaged; its scene is the
-    /// scene.toml beside its dumps.
-    #[arg(long, value_name = "DIR", conflicts_with = "savage_only")]
-    pub runs: Option<PathBuf>,
+    /// Folders of runs, one or more, read as one study: DIR/<system>/<seed>/ (as
+    /// `hopper-fit deck --all` and the LAMMPS runner, or `hopper-fit simulate --out
+    /// DIR/<system>/<seed>`, write them), DIR/<system>/ holding one run or a saved analysis
+    /// (fits.json, tables and scene.toml of `hopper-fit --dumps --out`). Each system's seeds
+    /// are averaged; its scene is the scene.toml beside its dumps.
+    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with = "savage_only")]
+    pub runs: Vec<PathBuf>,
     /// Only the Savage column: A_savage from Table II's k_fitted and the Table I geometry
     /// (exit radius r1 + d_p/2, see --help), beside the paper's value.
     #[arg(long)]
@@ -35,7 +36,7 @@ pub struct Table2Args {
     pub json: bool,
     /// With --runs: write the table to FILE (.md, .csv, .parquet, .tex) or into the folder
     /// (table2.md, table2.csv, table2.tex).
-    #[arg(long, value_name = "FILE_OR_DIR", requires = "runs")]
+    #[arg(long, value_name = "FILE_OR_DIR")]
     pub out: Option<PathBuf>,
     /// Parsing threads per run (0: all cores).
     #[arg(long, default_value_t = 0)]
@@ -45,8 +46,8 @@ pub struct Table2Args {
     pub quiet: bool,
 }
 
-/// `table2 --runs DIR`: every system analysed, Table II beside the paper's.
-fn from_runs(a: &Table2Args, dir: &std::path::Path) -> Result<()> {
+/// `table2 --runs DIR...`: every system analysed, Table II beside the paper's.
+fn from_runs(a: &Table2Args, dirs: &[PathBuf]) -> Result<()> {
     let opts = StudyOptions {
         run: RunOptions {
             analysis: AnalysisOptions::default(),
@@ -56,7 +57,7 @@ fn from_runs(a: &Table2Args, dir: &std::path::Path) -> Result<()> {
         progress: !a.quiet && !a.json,
         fail_fast: false,
     };
-    let study = analyse_study(dir, &opts)?;
+    let study = analyse_studies(dirs, &opts)?;
     let table = table_two_from_study(&study)?;
     if let Some(out) = &a.out {
         for f in table.write(out)? {
@@ -122,8 +123,11 @@ pub fn savage_rows() -> Result<Vec<SavageRow>> {
 
 /// Runs `table2`.
 pub fn run(a: Table2Args) -> Result<()> {
-    if let Some(dir) = &a.runs {
-        return from_runs(&a, dir);
+    if !a.runs.is_empty() {
+        return from_runs(&a, &a.runs);
+    }
+    if a.out.is_some() {
+        bail!("--out needs --runs DIR (it writes the table regenerated from runs)");
     }
     if !a.savage_only {
         bail!("table2 needs --runs DIR (Table II from runs) or --savage-only (see --help)");
