@@ -5,7 +5,7 @@
 use std::fs::File;
 use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use flate2::read::MultiGzDecoder;
 
@@ -45,72 +45,11 @@ const MAX_HEADER_LINE: usize = 1 << 20;
 /// Initial buffer size and smallest read; the buffer grows to hold the largest frame.
 const INITIAL_BUFFER: usize = 1 << 20;
 
-/// Most buffers a [`BufferPool`] keeps (a few frames are in flight at a time).
-const POOLED_BUFFERS: usize = 8;
-
-/// Frame buffers given back once their frame is parsed, so that the next frames are read into
-/// memory that is already mapped: a fresh buffer of megabytes is page-faulted in 4 kB at a time
-/// on first touch (raising glibc's mmap and trim thresholds, which has the same effect, made
-/// the 2-thread 7-column read of the 203 MB benchmark dump 20 % faster).
-#[derive(Debug, Default)]
-pub(crate) struct BufferPool(Mutex<Vec<Vec<u8>>>);
-
-impl BufferPool {
-    /// An empty buffer of at least `capacity` bytes, a returned one when there is one.
-    fn take(&self, capacity: usize) -> Vec<u8> {
-        let mut v = self
-            .0
-            .lock()
-            .ok()
-            .and_then(|mut f| f.pop())
-            .unwrap_or_default();
-        v.clear();
-        v.reserve(capacity);
-        v
-    }
-
-    fn give(&self, v: Vec<u8>) {
-        if let Ok(mut free) = self.0.lock()
-            && free.len() < POOLED_BUFFERS
-        {
-            free.push(v);
-        }
-    }
-}
-
-/// The bytes of a [`Block`]; they go back to the reader's pool when the block is dropped.
-#[derive(Debug, Default)]
-pub(crate) struct PooledBytes {
-    bytes: Vec<u8>,
-    pool: Option<Arc<BufferPool>>,
-}
-
-impl From<Vec<u8>> for PooledBytes {
-    fn from(bytes: Vec<u8>) -> Self {
-        Self { bytes, pool: None }
-    }
-}
-
-impl std::ops::Deref for PooledBytes {
-    type Target = [u8];
-    fn deref(&self) -> &[u8] {
-        &self.bytes
-    }
-}
-
-impl Drop for PooledBytes {
-    fn drop(&mut self) {
-        if let Some(pool) = self.pool.take() {
-            pool.give(std::mem::take(&mut self.bytes));
-        }
-    }
-}
-
 /// A run of consecutive data lines taken in one piece.
 #[derive(Debug, Default)]
 pub(crate) struct Block {
     /// The bytes of the lines, newlines included, from `start` on.
-    pub bytes: PooledBytes,
+    pub bytes: Vec<u8>,
     /// Where the lines begin in `bytes` (a block handed over with its read buffer keeps the
     /// header bytes before it).
     pub start: usize,
@@ -159,8 +98,6 @@ pub(crate) struct ByteLines {
     line: u64,
     /// Set when `next_line` handed out a last line that had no newline (the input was cut).
     pub unterminated_line: Option<u64>,
-    /// Where the blocks' buffers come back to once parsed.
-    pool: Arc<BufferPool>,
 }
 
 impl ByteLines {
@@ -175,7 +112,6 @@ impl ByteLines {
             eof: false,
             line: 1,
             unterminated_line: None,
-            pool: Arc::default(),
         }
     }
 
@@ -335,20 +271,15 @@ impl ByteLines {
         // Hand the buffer itself over when the block is most of it, keeping only the (smaller)
         // rest: one copy fewer of every data byte.
         let (bytes, start) = if self.buf.len() - end < rel {
-            let mut rest = self.pool.take(self.buf.capacity());
+            let mut rest = Vec::with_capacity(self.buf.capacity());
             rest.extend_from_slice(&self.buf[end..]);
             let mut taken = std::mem::replace(&mut self.buf, rest);
             taken.truncate(end);
             (taken, std::mem::take(&mut self.pos))
         } else {
-            let mut bytes = self.pool.take(end - self.pos);
-            bytes.extend_from_slice(&self.buf[self.pos..end]);
+            let bytes = self.buf[self.pos..end].to_vec();
             self.pos = end;
             (bytes, 0)
-        };
-        let bytes = PooledBytes {
-            bytes,
-            pool: Some(Arc::clone(&self.pool)),
         };
         self.line += count;
         Ok(Block {
@@ -380,32 +311,11 @@ mod tests {
     }
 
     #[test]
-    fn parsed_blocks_give_their_buffers_back() {
-        let pool = Arc::new(BufferPool::default());
-        let mut v = pool.take(1000);
-        v.extend_from_slice(b"1 2\n");
-        let ptr = v.as_ptr();
-        drop(PooledBytes {
-            bytes: v,
-            pool: Some(Arc::clone(&pool)),
-        });
-        // The next buffer is the one given back, emptied, its capacity kept.
-        let again = pool.take(10);
-        assert_eq!((again.as_ptr(), again.len()), (ptr, 0));
-        assert!(again.capacity() >= 1000);
-        // At most POOLED_BUFFERS are kept.
-        for _ in 0..2 * POOLED_BUFFERS {
-            pool.give(Vec::with_capacity(8));
-        }
-        assert_eq!(pool.0.lock().unwrap().len(), POOLED_BUFFERS);
-    }
-
-    #[test]
     fn block_stops_at_item_and_eof() {
         let mut l = lines(b"1 2\n3 4\nITEM: X\n5 6\n7");
         let b = l.take_lines(5).unwrap();
         assert_eq!((b.lines, b.stopped_at_item, b.first_line), (2, true, 1));
-        assert_eq!(&*b.bytes, b"1 2\n3 4\n");
+        assert_eq!(b.bytes, b"1 2\n3 4\n");
         assert_eq!(l.next_line().unwrap(), Some((3, "ITEM: X".into())));
         let b = l.take_lines(5).unwrap();
         assert_eq!((b.lines, b.unterminated), (2, true));

@@ -382,7 +382,7 @@ mod tests {
 
     fn block(text: &str, lines: u64) -> Block {
         Block {
-            bytes: text.as_bytes().to_vec().into(),
+            bytes: text.as_bytes().to_vec(),
             lines,
             first_line: 10,
             ..Block::default()
