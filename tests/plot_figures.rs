@@ -27,6 +27,18 @@ const SYSTEM_FIGURES: [&str; 9] = [
     "fig14_mu_i_vs_data",
 ];
 
+/// Runs `cmd`, asserts that it succeeded (printing its output otherwise) and returns stdout.
+fn run_ok(cmd: &mut Command) -> String {
+    let o = cmd.output().unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    stdout
+}
+
 fn check_figure(dir: &Path, stem: &str) {
     check_png(&dir.join(format!("{stem}.png")));
     check_svg(&dir.join(format!("{stem}.svg")));
@@ -194,36 +206,29 @@ fn plot_reads_several_study_folders_and_saved_analyses() {
     // the run itself: two study folders, one of runs and one of a saved analysis.
     let saved = tempfile::tempdir().unwrap();
     let dumps = Path::new(REFERENCE).join("S2-ci/dumps");
-    let o = Command::new(BIN)
-        .arg("--dumps")
-        .arg(&dumps)
-        .arg("--out")
-        .arg(saved.path().join("S2-saved"))
-        .args(["--quiet", "--figures", "none"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    run_ok(
+        Command::new(BIN)
+            .arg("--dumps")
+            .arg(&dumps)
+            .arg("--out")
+            .arg(saved.path().join("S2-saved"))
+            .args(["--quiet", "--figures", "none"]),
+    );
     let out = tempfile::tempdir().unwrap();
-    let o = Command::new(BIN)
-        .args([
-            "plot",
-            "--no-bench",
-            "--quiet",
-            "--per-system",
-            "S2-saved",
-            "--runs",
-        ])
-        .arg(REFERENCE)
-        .arg(saved.path())
-        .arg("--out")
-        .arg(out.path())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&o.stderr)
+    run_ok(
+        Command::new(BIN)
+            .args([
+                "plot",
+                "--no-bench",
+                "--quiet",
+                "--per-system",
+                "S2-saved",
+                "--runs",
+            ])
+            .arg(REFERENCE)
+            .arg(saved.path())
+            .arg("--out")
+            .arg(out.path()),
     );
     // Only the system asked for has its own folder, with every figure the run itself gives.
     assert!(!out.path().join("S2-ci").exists());
@@ -292,25 +297,19 @@ fn the_committed_native_study_makes_every_sweep_figure() {
     // The ci-scale study of S1-S31 is saved analyses only (no dumps): about 1 s to read.
     let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/native/ci-study");
     let out = tempfile::tempdir().unwrap();
-    let o = Command::new(BIN)
-        .args([
-            "plot",
-            "--no-bench",
-            "--quiet",
-            "--per-system",
-            "none",
-            "--runs",
-        ])
-        .arg(&study)
-        .arg("--out")
-        .arg(out.path())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&o.stderr)
+    let stdout = run_ok(
+        Command::new(BIN)
+            .args([
+                "plot",
+                "--no-bench",
+                "--quiet",
+                "--per-system",
+                "none",
+                "--runs",
+            ])
+            .arg(&study)
+            .arg("--out")
+            .arg(out.path()),
     );
     for stem in SWEEP_FIGURES {
         check_figure(out.path(), stem);

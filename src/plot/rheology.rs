@@ -172,12 +172,11 @@ pub fn fig09_rheology(
         }
     }
     let names: Vec<&str> = data.iter().map(|(s, _)| s.label).collect();
-    let names = [system_list(&names)];
     Ok(Figure::new(
         name,
         &format!(
             "Figs. 9/10 analogue: μ and φ against I, hopper flow ({}){inclined_note}",
-            names.join(", "),
+            system_list(&names),
         ),
         2,
         vec![Panel::Xy(mu), Panel::Xy(phi)],
