@@ -16,10 +16,9 @@ const PHI_SETTLED: f64 = 0.60;
 const FILL_MARGIN_DP: f64 = 2.0;
 /// Lattice spacing in x and z relative to the largest diameter (room for the jitter).
 const LATTICE_OVER_DMAX: f64 = 1.1;
-/// Grains are deleted this many d_p below the orifice plane.
-const DELETE_BELOW_EXIT_DP: f64 = 2.0;
-/// Bottom of the box this many d_p below the orifice plane (below the deletion plane: a
-/// grain that reaches it is a lost atom, and the run stops with an error).
+/// Bottom of the box this many d_p below the orifice plane (below the deletion plane, which is
+/// the orifice plane itself: a grain that reaches it is a lost atom, and the run stops with an
+/// error).
 const BOX_BELOW_EXIT_DP: f64 = 4.0;
 
 /// Wording of the grain lines of the wedge's `params.in`.
@@ -87,7 +86,10 @@ pub struct WedgeParams {
     pub z_fill_lo: f64,
     /// Top of the lattice fill (cm).
     pub z_fill_hi: f64,
-    /// Deletion plane, below the orifice (cm).
+    /// Deletion plane (cm): the orifice plane. The paper's box ends at the orifice
+    /// (L_x = 2 L_z tan(theta_w/2) + d0), so a grain is gone once its centre passes it; grains
+    /// kept 2 d_p further, between the walls converging below the exit, held the flow back
+    /// (S2-ci, one seed: mdot 25.96 g/s against 31.12 g/s deleting at the exit).
     pub z_delete: f64,
     /// Neighbour skin (cm).
     pub skin: f64,
@@ -163,7 +165,7 @@ impl WedgeParams {
 
         let z_hi = z_fill_hi + 2.0 * d_p;
         let x_hi = z_hi * tan_a + d_max;
-        let z_delete = z_exit - DELETE_BELOW_EXIT_DP * d_p;
+        let z_delete = z_exit;
         let z_lo = z_exit - BOX_BELOW_EXIT_DP * d_p;
         if z_lo <= 0.0 {
             return Err(DeckError::Geometry(format!(
@@ -316,7 +318,7 @@ impl WedgeParams {
         var(
             "z_delete",
             f(self.z_delete),
-            "grains below are deleted (cm)",
+            "grains below are deleted (cm): the orifice plane",
         );
         var("skin", f(self.skin), "neighbour skin (cm)");
         var(
@@ -373,7 +375,7 @@ mod tests {
                 p.z_fill_hi
             );
             assert!(p.z_hi > p.z_fill_hi && p.x_hi > p.z_hi * p.sin_a / p.cos_a);
-            assert!(p.z_lo > 0.0 && p.z_lo < p.z_delete && p.z_delete < p.z_exit);
+            assert!(p.z_lo > 0.0 && p.z_lo < p.z_delete && p.z_delete == p.z_exit);
         }
     }
 

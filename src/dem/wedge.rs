@@ -2,8 +2,8 @@
 //! `lammps_inputs/wedge.in` runs it: lattice fill (y spacing dividing L_y), settle; cut the
 //! top to the arc r = r2'; settle; open the orifice; start-up; flow collection until
 //! `collect_exit_particles` grains have left; close (after deleting the grains in the orifice);
-//! settle; static collection. Grains more than 2 d_p below the orifice are deleted every
-//! 1e-4 s, as the deck's `fix evaporate` does.
+//! settle; static collection. Grains whose centres have passed the orifice plane are deleted
+//! every 1e-4 s, as the deck's `fix evaporate` does.
 //!
 //! The fill layout ([`WedgeLayout`]) is derived from the deck's parameters
 //! ([`crate::deck::WedgeParams`]), so both engines start from statistically the same bed.
