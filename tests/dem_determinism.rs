@@ -1,13 +1,17 @@
 //! The native DEM gives bitwise the same trajectory for any thread count (pair forces are
 //! summed per particle in a fixed order over blocks of particles whose size depends on the
 //! particle count only), and the same seed
-//! gives the same run.
+//! gives the same run. The pair pass on SIMD registers gives the bits of one contact at a time.
 
 use hopper_fit::dem::Engine;
 use hopper_fit::dem::wedge::{WedgeLayout, engine_for};
 use hopper_fit::scene::{Scale, system};
 
 fn run(threads: usize, seed: u64, steps: u64) -> Engine {
+    run_lanes(threads, seed, steps, false)
+}
+
+fn run_lanes(threads: usize, seed: u64, steps: u64, one_lane: bool) -> Engine {
     let mut scene = system("S2").unwrap().at_scale(Scale::Tiny);
     scene.seed = seed;
     let layout = WedgeLayout::from_scene(&scene).unwrap();
@@ -24,6 +28,9 @@ fn run(threads: usize, seed: u64, steps: u64) -> Engine {
             *v = [-60.0 * x[0] / rho, 0.0, -60.0 * x[2] / rho];
         }
         let mut e = engine_for(&scene, &layout, p).unwrap();
+        if one_lane {
+            e.use_one_lane();
+        }
         e.run(steps).unwrap();
         e
     })
@@ -53,4 +60,14 @@ fn trajectory_is_bitwise_independent_of_the_thread_count() {
         a.particles.radius, d.particles.radius,
         "another seed, other diameters"
     );
+}
+
+#[test]
+fn simd_pair_pass_gives_the_bits_of_one_contact_at_a_time() {
+    let steps = 5_000;
+    let wide = run_lanes(1, 3, steps, false);
+    let one = run_lanes(1, 3, steps, true);
+    assert!(wide.contacts().len() > 20);
+    assert_eq!(wide.particles, one.particles);
+    assert_eq!(wide.rebuilds, one.rebuilds);
 }

@@ -13,6 +13,9 @@
 //! - torque on i: `-R_i (del x F_t) / r`, on j: `-R_j (del x F_t) / r` (the same sign: both
 //!   grains are spun the same way by the tangential pair force).
 
+use pulp::Simd;
+
+use super::lanes::{Lanes, dot};
 use crate::scene::ContactParams;
 
 /// Below `SLIDE_GUARD * fn_cap^2`, `|F_t|^2` is certainly below the Coulomb cap even after
@@ -87,8 +90,10 @@ impl PairLaw {
     /// Force of a touching pair (`rsq < (R_i + R_j)^2`). `shear` is the pair's history seen
     /// from i; it is advanced (increment, rotation, Coulomb rescale) when `update` is true, as
     /// in a force evaluation, and only read when false, as in `compute pair/local`.
+    ///
+    /// One lane of [`Self::force_lanes`]: the engine's force pass runs the same code on several
+    /// contacts at once and gets the same bits.
     #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
     pub fn force(
         &self,
         del: [f64; 3],
@@ -102,95 +107,180 @@ impl PairLaw {
         shear: Option<&mut [f64; 3]>,
         update: bool,
     ) -> PairForce {
-        let r = rsq.sqrt();
-        let rinv = 1.0 / r;
-        let rsqinv = rinv * rinv;
-        let vnnr = vr[0] * del[0] + vr[1] * del[1] + vr[2] * del[2];
-        let damp = meff * self.gamma_n * vnnr * rsqinv;
-        let ccel = self.kn * (radi + radj - r) * rinv - damp;
-        let normal = [del[0] * ccel, del[1] * ccel, del[2] * ccel];
-        let Some(shear) = shear else {
-            return PairForce {
-                normal,
-                ..Default::default()
-            };
+        let s = pulp::Scalar::new();
+        let v = |x: [f64; 3]| x.map(|c| Lanes(s, c));
+        let input = ContactLanes {
+            del: v(del),
+            rsq: Lanes(s, rsq),
+            radi: Lanes(s, radi),
+            radj: Lanes(s, radj),
+            vr: v(vr),
+            omega_i: v(omega_i),
+            omega_j: v(omega_j),
+            meff: Lanes(s, meff),
+            shear: v(shear.as_deref().copied().unwrap_or([0.0; 3])),
         };
+        let scalar = |x: [Lanes<pulp::Scalar>; 3]| x.map(|c| c.1);
+        if let Some(shear) = shear {
+            let out = self.force_lanes::<_, true>(s, &input, update);
+            if update {
+                *shear = scalar(out.shear);
+            }
+            PairForce {
+                normal: scalar(out.normal),
+                tangential: scalar(out.tangential),
+                torque_lever: scalar(out.torque_lever),
+            }
+        } else {
+            let out = self.force_lanes::<_, false>(s, &input, update);
+            PairForce {
+                normal: scalar(out.normal),
+                ..Default::default()
+            }
+        }
+    }
+
+    /// [`Self::force`] on every lane of `c` at once (`HIST`: the pair has a history, i.e.
+    /// mu_p > 0; without it only the normal force is computed and the rest is zero). The
+    /// returned `shear` is the advanced history when `update`, else the input's.
+    #[inline(always)]
+    pub fn force_lanes<S: Simd, const HIST: bool>(
+        &self,
+        simd: S,
+        c: &ContactLanes<S>,
+        update: bool,
+    ) -> PairForceLanes<S> {
+        let k = |x: f64| Lanes::splat(simd, x);
+        let zero = k(0.0);
+        let del = c.del;
+        let r = c.rsq.sqrt();
+        let rinv = k(1.0) / r;
+        let rsqinv = rinv * rinv;
+        let vnnr = dot(c.vr, del);
+        let damp = c.meff * k(self.gamma_n) * vnnr * rsqinv;
+        let ccel = k(self.kn) * (c.radi + c.radj - r) * rinv - damp;
+        let normal = [del[0] * ccel, del[1] * ccel, del[2] * ccel];
+        if !HIST {
+            return PairForceLanes {
+                normal,
+                tangential: [zero; 3],
+                torque_lever: [zero; 3],
+                shear: c.shear,
+            };
+        }
         let vn = [
             del[0] * vnnr * rsqinv,
             del[1] * vnnr * rsqinv,
             del[2] * vnnr * rsqinv,
         ];
-        let vt = [vr[0] - vn[0], vr[1] - vn[1], vr[2] - vn[2]];
+        let vt = [c.vr[0] - vn[0], c.vr[1] - vn[1], c.vr[2] - vn[2]];
+        let (wi, wj) = (c.omega_i, c.omega_j);
         let wr = [
-            (radi * omega_i[0] + radj * omega_j[0]) * rinv,
-            (radi * omega_i[1] + radj * omega_j[1]) * rinv,
-            (radi * omega_i[2] + radj * omega_j[2]) * rinv,
+            (c.radi * wi[0] + c.radj * wj[0]) * rinv,
+            (c.radi * wi[1] + c.radj * wj[1]) * rinv,
+            (c.radi * wi[2] + c.radj * wj[2]) * rinv,
         ];
         let vtr = [
             vt[0] - (del[2] * wr[1] - del[1] * wr[2]),
             vt[1] - (del[0] * wr[2] - del[2] * wr[0]),
             vt[2] - (del[1] * wr[0] - del[0] * wr[1]),
         ];
-        let mut s = *shear;
+        let mut s = c.shear;
         if update {
-            s[0] += vtr[0] * self.dt;
-            s[1] += vtr[1] * self.dt;
-            s[2] += vtr[2] * self.dt;
+            let dt = k(self.dt);
+            s = [s[0] + vtr[0] * dt, s[1] + vtr[1] * dt, s[2] + vtr[2] * dt];
         }
         // Keep the shear displacement in the tangent plane as the contact rotates.
-        let rsht = (s[0] * del[0] + s[1] * del[1] + s[2] * del[2]) * rsqinv;
+        let rsht = dot(s, del) * rsqinv;
         // |s| before the projection, needed only when sliding (LAMMPS `shrmag`).
         let s_before = s;
         if update {
-            s[0] -= rsht * del[0];
-            s[1] -= rsht * del[1];
-            s[2] -= rsht * del[2];
+            s = [
+                s[0] - rsht * del[0],
+                s[1] - rsht * del[1],
+                s[2] - rsht * del[2],
+            ];
         }
-        let mgt = meff * self.gamma_t;
+        let (kt, mgt) = (k(self.kt), c.meff * k(self.gamma_t));
         let mut fs = [
-            -(self.kt * s[0] + mgt * vtr[0]),
-            -(self.kt * s[1] + mgt * vtr[1]),
-            -(self.kt * s[2] + mgt * vtr[2]),
+            -(kt * s[0] + mgt * vtr[0]),
+            -(kt * s[1] + mgt * vtr[1]),
+            -(kt * s[2] + mgt * vtr[2]),
         ];
-        let fs_sq = fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2];
-        let fn_cap = self.mu_p * (ccel * r).abs();
-        // `sqrt(fs_sq) > fn_cap` decides sliding, as in LAMMPS; the square root is taken only
-        // when the squares are within rounding of each other, so the decision is the same.
-        if fs_sq > fn_cap * fn_cap * SLIDE_GUARD {
+        let fs_sq = dot(fs, fs);
+        let fn_cap = k(self.mu_p) * (ccel * r).abs();
+        // `sqrt(fs_sq) > fn_cap` decides sliding, as in LAMMPS; below the guard it is
+        // certainly false, so the square roots are taken only when some lane is near the cap.
+        let near_cap = fs_sq.gt(fn_cap * fn_cap * k(SLIDE_GUARD));
+        if near_cap.any() {
             let fs_mag = fs_sq.sqrt();
-            if fs_mag > fn_cap {
-                let shrmag = (s_before[0] * s_before[0]
-                    + s_before[1] * s_before[1]
-                    + s_before[2] * s_before[2])
-                    .sqrt();
-                if shrmag != 0.0 {
-                    let ratio = fn_cap / fs_mag;
-                    if update {
-                        for k in 0..3 {
-                            let visc = mgt * vtr[k] / self.kt;
-                            s[k] = ratio * (s[k] + visc) - visc;
-                        }
+            let sliding = near_cap & fs_mag.gt(fn_cap);
+            if sliding.any() {
+                let shrmag = dot(s_before, s_before).sqrt();
+                let no_shear = shrmag.eq(zero);
+                let rescaled = sliding.and_not(no_shear);
+                let ratio = fn_cap / fs_mag;
+                if update {
+                    for a in 0..3 {
+                        let visc = mgt * vtr[a] / kt;
+                        s[a] = rescaled.select(ratio * (s[a] + visc) - visc, s[a]);
                     }
-                    fs = [fs[0] * ratio, fs[1] * ratio, fs[2] * ratio];
-                } else {
-                    fs = [0.0; 3];
+                }
+                let zeroed = sliding & no_shear;
+                for f in &mut fs {
+                    *f = zeroed.select(zero, rescaled.select(*f * ratio, *f));
                 }
             }
-        }
-        if update {
-            *shear = s;
         }
         let torque_lever = [
             rinv * (del[1] * fs[2] - del[2] * fs[1]),
             rinv * (del[2] * fs[0] - del[0] * fs[2]),
             rinv * (del[0] * fs[1] - del[1] * fs[0]),
         ];
-        PairForce {
+        PairForceLanes {
             normal,
             tangential: fs,
             torque_lever,
+            shear: s,
         }
     }
+}
+
+/// The inputs of [`PairLaw::force_lanes`], one contact per lane: the arguments of
+/// [`PairLaw::force`].
+#[derive(Debug, Clone, Copy)]
+pub struct ContactLanes<S: Simd> {
+    /// Branch vector r_i - r_j (cm).
+    pub del: [Lanes<S>; 3],
+    /// |del|^2 (cm^2).
+    pub rsq: Lanes<S>,
+    /// Radius of i (cm).
+    pub radi: Lanes<S>,
+    /// Radius of j (cm).
+    pub radj: Lanes<S>,
+    /// Relative velocity v_i - v_j (cm/s).
+    pub vr: [Lanes<S>; 3],
+    /// Angular velocity of i (1/s).
+    pub omega_i: [Lanes<S>; 3],
+    /// Angular velocity of j (1/s).
+    pub omega_j: [Lanes<S>; 3],
+    /// Effective mass (g).
+    pub meff: Lanes<S>,
+    /// Tangential history seen from i (cm).
+    pub shear: [Lanes<S>; 3],
+}
+
+/// The outputs of [`PairLaw::force_lanes`], one contact per lane.
+#[derive(Debug, Clone, Copy)]
+pub struct PairForceLanes<S: Simd> {
+    /// Normal force on i (dyn).
+    pub normal: [Lanes<S>; 3],
+    /// Tangential force on i (dyn).
+    pub tangential: [Lanes<S>; 3],
+    /// `(del x F_t) / r` (dyn).
+    pub torque_lever: [Lanes<S>; 3],
+    /// History after the step (cm).
+    pub shear: [Lanes<S>; 3],
 }
 
 #[cfg(test)]

@@ -9,7 +9,8 @@ use super::body_force::BodyForce;
 use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
 use super::integrator::{final_integrate, initial_integrate};
-use super::neighbor::{Domain, NO_SHIFT, NeighborList};
+use super::neighbor::{Domain, NeighborList};
+use super::pair_pass::BlockPass;
 use super::state::{Particles, add_assign, sub_assign, sub_scaled};
 use super::walls::PlaneWall;
 use crate::frame::{ParticleFrame, SimBox};
@@ -40,9 +41,9 @@ pub struct EngineConfig {
 }
 
 /// The worst overlap found in a force pass: (fraction, id, partner), partner < 0 for a wall.
-type Worst = (f64, u64, i64);
+pub(crate) type Worst = (f64, u64, i64);
 
-fn worse(a: Worst, b: Worst) -> Worst {
+pub(crate) fn worse(a: Worst, b: Worst) -> Worst {
     // Deterministic for any reduction order: larger fraction, then smaller ids.
     if a.0 > b.0 || (a.0 == b.0 && (a.1, a.2) < (b.1, b.2)) {
         a
@@ -73,6 +74,8 @@ pub struct Engine {
     near_walls: Vec<u64>,
     /// Some grain is fixed (the chute base).
     any_fixed: bool,
+    /// SIMD instruction set of the pair pass, detected once.
+    arch: pulp::Arch,
 }
 
 impl Engine {
@@ -132,11 +135,18 @@ impl Engine {
             pair_lever: Vec::new(),
             near_walls: Vec::new(),
             any_fixed: false,
+            arch: pulp::Arch::new(),
         };
         e.any_fixed = e.particles.any_fixed();
         e.near_walls = e.wall_candidates();
         e.compute_forces(false)?;
         Ok(e)
+    }
+
+    /// Runs the pair pass one contact at a time (pulp's one-lane `Scalar`) instead of on the
+    /// widest SIMD registers this CPU has: the same bits, slower; for checks.
+    pub fn use_one_lane(&mut self) {
+        self.arch = pulp::Arch::Scalar;
     }
 
     /// Number of particles.
@@ -325,6 +335,7 @@ impl Engine {
                 l_rest = r;
             }
         }
+        let arch = self.arch;
         let worst_pairs = p
             .force
             .par_chunks_mut(block)
@@ -333,97 +344,26 @@ impl Engine {
             .zip(pf_blocks.into_par_iter().zip(pl_blocks.into_par_iter()))
             .enumerate()
             .map(|(b, (((f_out, t_out), hist), (pf, pl)))| {
-                let mut worst: Worst = (0.0, 0, 0);
-                let base_i = b * block;
-                let nloc = f_out.len().min(t_out.len());
-                let base_k = offsets[base_i];
-                f_out.fill([0.0; 3]);
-                t_out.fill([0.0; 3]);
-                for local in 0..nloc {
-                    let i = base_i + local;
-                    let (xi, vi, wi, ri, mi) = (pos[i], vel[i], omega[i], radius[i], mass[i]);
-                    // In-block partners of lower index have already added their share.
-                    let mut f = f_out[local];
-                    let mut t = t_out[local];
-                    // One length for every per-entry slice, so that their indexing needs no
-                    // bounds check.
-                    let nb = &neigh[offsets[i]..offsets[i + 1]];
-                    let len = nb.len();
-                    let lo = offsets[i] - base_k;
-                    let im = &image[offsets[i]..offsets[i] + len];
-                    let pf = &mut pf[lo..lo + len];
-                    let pl = &mut pl[lo..lo + len];
-                    let hist = if HIST {
-                        &mut hist[lo..lo + len]
-                    } else {
-                        &mut [][..]
-                    };
-                    for e in 0..len {
-                        let (j, code) = (nb[e], im[e]);
-                        let j = j as usize;
-                        let xj = pos[j];
-                        let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                        if code != NO_SHIFT {
-                            add_assign(&mut del, shifts[code as usize]);
-                        }
-                        let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-                        let rj = radius[j];
-                        let radsum = ri + rj;
-                        // j > i >= base_i: the offset in the block, or beyond it.
-                        let jl = j.wrapping_sub(base_i);
-                        let in_block = jl < nloc;
-                        if rsq >= radsum * radsum {
-                            if HIST {
-                                hist[e] = [0.0; 3];
-                            }
-                            if !in_block {
-                                pf[e] = [0.0; 3];
-                                pl[e] = [0.0; 3];
-                            }
-                            continue;
-                        }
-                        // Only overlaps beyond the limit need their size (a sqrt and a division).
-                        let rmin = ri.min(rj);
-                        let deep = radsum - MAX_OVERLAP_FRACTION * rmin;
-                        if rsq < deep * deep {
-                            let frac = (radsum - rsq.sqrt()) / rmin;
-                            worst = worse(worst, (frac, ids[i], ids[j] as i64));
-                        }
-                        let mj = mass[j];
-                        // LAMMPS gran/hooke/history: a frozen partner counts as infinitely
-                        // heavy.
-                        let meff = if FIXED && fixed[i] {
-                            mj
-                        } else if FIXED && fixed[j] {
-                            mi
-                        } else {
-                            mi * mj / (mi + mj)
-                        };
-                        let vj = vel[j];
-                        let vr = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
-                        let shear = if HIST { Some(&mut hist[e]) } else { None };
-                        let c = law.force(del, rsq, ri, rj, vr, wi, omega[j], meff, shear, UPDATE);
-                        let fk = [
-                            c.normal[0] + c.tangential[0],
-                            c.normal[1] + c.tangential[1],
-                            c.normal[2] + c.tangential[2],
-                        ];
-                        let lk = c.torque_lever;
-                        add_assign(&mut f, fk);
-                        sub_scaled(&mut t, ri, lk);
-                        if in_block {
-                            let (fj, tj) = (&mut f_out[jl], &mut t_out[jl]);
-                            sub_assign(fj, fk);
-                            sub_scaled(tj, rj, lk);
-                        } else {
-                            pf[e] = fk;
-                            pl[e] = lk;
-                        }
-                    }
-                    f_out[local] = f;
-                    t_out[local] = t;
-                }
-                worst
+                arch.dispatch(BlockPass::<HIST, UPDATE, FIXED> {
+                    law,
+                    base_i: b * block,
+                    pos,
+                    vel,
+                    omega,
+                    radius,
+                    mass,
+                    ids,
+                    fixed,
+                    offsets,
+                    neigh,
+                    image,
+                    shifts: &shifts,
+                    f_out,
+                    t_out,
+                    hist,
+                    pf,
+                    pl,
+                })
             })
             .reduce(|| (0.0, 0, 0), worse);
         let (rev_offsets, rev_entry) = (&list.rev_offsets, &list.rev_entry);

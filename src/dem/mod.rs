@@ -3,8 +3,8 @@
 //! radial gravity toward the apex, periodic y, and the whole wedge protocol.
 //!
 //! One file per stage: [`state`] (particle arrays), [`neighbor`] (cell lists + Verlet skin),
-//! [`contact`] (the pair law), [`walls`] (frictionless plane walls), [`body_force`] (gravity),
-//! [`integrator`] (velocity Verlet for spheres), [`data_file`] (configurations shared with
+//! [`contact`] (the pair law, on [`lanes`] of SIMD registers), [`walls`] (frictionless plane walls), [`body_force`] (gravity),
+//! [`integrator`] (velocity Verlet for spheres), [`pair_pass`] (the pair forces of a block), [`data_file`] (configurations shared with
 //! LAMMPS `read_data`), [`engine`] (one time step, threads),
 //! [`wedge`] (the Sec. III protocol driver), [`chute`] (the inclined plane), [`output`]
 //! (frames, dumps, N(t)).
@@ -23,8 +23,10 @@ pub mod data_file;
 pub mod engine;
 pub mod error;
 pub mod integrator;
+pub mod lanes;
 pub mod neighbor;
 pub mod output;
+pub mod pair_pass;
 pub mod state;
 pub mod walls;
 pub mod wedge;

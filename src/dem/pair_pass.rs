@@ -1,0 +1,298 @@
+//! The pair-force pass over one block of particles: the neighbour entries are scanned in order,
+//! the touching pairs are gathered into a [`Stage`] of up to [`STAGE`] contacts, the contact
+//! law runs on them a SIMD register at a time ([`PairLaw::force_lanes`]), and the forces are
+//! added back in entry order. Adding in entry order keeps the sums, and so the trajectory,
+//! the same bits as one contact at a time, on any instruction set.
+//!
+//! Pairs inside the block are added to both particles here; a pair whose second particle lies
+//! in another block leaves its force and torque lever in the per-entry buffers for the
+//! transposed pass (see [`crate::dem::engine`]).
+
+use pulp::{Simd, WithSimd};
+
+use super::contact::{ContactLanes, PairLaw};
+use super::engine::{MAX_OVERLAP_FRACTION, Worst, worse};
+use super::lanes::Lanes;
+use super::neighbor::NO_SHIFT;
+use super::state::{add_assign, sub_assign, sub_scaled};
+
+/// Contacts gathered before the law runs on them: a multiple of every register width (8
+/// lanes for AVX-512), large enough that the tail of a half-filled register is rare.
+pub const STAGE: usize = 64;
+
+/// Marks a staged pair whose second particle is outside the block.
+const OTHER_BLOCK: u32 = u32::MAX;
+
+/// Touching pairs waiting for the contact law, one per slot, as structure of arrays.
+struct Stage {
+    del: [[f64; STAGE]; 3],
+    rsq: [f64; STAGE],
+    radi: [f64; STAGE],
+    radj: [f64; STAGE],
+    vr: [[f64; STAGE]; 3],
+    omega_i: [[f64; STAGE]; 3],
+    omega_j: [[f64; STAGE]; 3],
+    meff: [f64; STAGE],
+    shear: [[f64; STAGE]; 3],
+    /// Results: pair force on i (dyn), torque lever (dyn), advanced history (cm).
+    force: [[f64; STAGE]; 3],
+    lever: [[f64; STAGE]; 3],
+    shear_out: [[f64; STAGE]; 3],
+    /// Owner, block-local.
+    i_local: [u32; STAGE],
+    /// Partner, block-local, or [`OTHER_BLOCK`].
+    j_local: [u32; STAGE],
+    /// Entry index, block-relative.
+    entry: [u32; STAGE],
+    len: usize,
+}
+
+impl Stage {
+    /// An empty stage whose unused slots hold a harmless contact (unit distance and radii),
+    /// so that the lanes past the last staged contact compute finite numbers.
+    fn new() -> Box<Self> {
+        let one = [1.0; STAGE];
+        let zero3 = [[0.0; STAGE]; 3];
+        Box::new(Self {
+            del: [one, [0.0; STAGE], [0.0; STAGE]],
+            rsq: one,
+            radi: one,
+            radj: one,
+            vr: zero3,
+            omega_i: zero3,
+            omega_j: zero3,
+            meff: one,
+            shear: zero3,
+            force: zero3,
+            lever: zero3,
+            shear_out: zero3,
+            i_local: [0; STAGE],
+            j_local: [0; STAGE],
+            entry: [0; STAGE],
+            len: 0,
+        })
+    }
+}
+
+/// Everything the pass reads and writes for one block (particles `base_i..base_i + nloc`).
+pub struct BlockPass<'a, const HIST: bool, const UPDATE: bool, const FIXED: bool> {
+    /// Contact law.
+    pub law: PairLaw,
+    /// First particle of the block.
+    pub base_i: usize,
+    /// Positions of all particles (cm).
+    pub pos: &'a [[f64; 3]],
+    /// Velocities (cm/s).
+    pub vel: &'a [[f64; 3]],
+    /// Angular velocities (1/s).
+    pub omega: &'a [[f64; 3]],
+    /// Radii (cm).
+    pub radius: &'a [f64],
+    /// Masses (g).
+    pub mass: &'a [f64],
+    /// Ids, for the overlap report.
+    pub ids: &'a [u64],
+    /// Frozen grains (read only when `FIXED`).
+    pub fixed: &'a [bool],
+    /// Neighbour list: entries of particle i are `offsets[i]..offsets[i + 1]`.
+    pub offsets: &'a [usize],
+    /// Second partner of each entry.
+    pub neigh: &'a [u32],
+    /// Periodic image code of each entry.
+    pub image: &'a [u8],
+    /// Shift of each periodic image code (cm).
+    pub shifts: &'a [[f64; 3]; 27],
+    /// Force on the block's particles (dyn), zeroed by the pass.
+    pub f_out: &'a mut [[f64; 3]],
+    /// Torque on the block's particles (dyn cm), zeroed by the pass.
+    pub t_out: &'a mut [[f64; 3]],
+    /// History of the block's entries (empty without `HIST`).
+    pub hist: &'a mut [[f64; 3]],
+    /// Pair force of the block's entries whose partner is in another block (dyn).
+    pub pf: &'a mut [[f64; 3]],
+    /// Torque lever of those entries (dyn).
+    pub pl: &'a mut [[f64; 3]],
+}
+
+impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
+    for BlockPass<'_, HIST, UPDATE, FIXED>
+{
+    /// The deepest overlap seen.
+    type Output = Worst;
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, simd: S) -> Worst {
+        let Self {
+            law,
+            base_i,
+            pos,
+            vel,
+            omega,
+            radius,
+            mass,
+            ids,
+            fixed,
+            offsets,
+            neigh,
+            image,
+            shifts,
+            f_out,
+            t_out,
+            hist,
+            pf,
+            pl,
+        } = self;
+        let mut worst: Worst = (0.0, 0, 0);
+        let nloc = f_out.len().min(t_out.len());
+        let base_k = offsets[base_i];
+        f_out.fill([0.0; 3]);
+        t_out.fill([0.0; 3]);
+        let mut st = Stage::new();
+        let mut out = Out {
+            f_out,
+            t_out,
+            hist,
+            pf,
+            pl,
+        };
+        for local in 0..nloc {
+            let i = base_i + local;
+            let (xi, vi, wi, ri, mi) = (pos[i], vel[i], omega[i], radius[i], mass[i]);
+            // One length for every per-entry slice, so that their indexing needs no bounds
+            // check.
+            let nb = &neigh[offsets[i]..offsets[i + 1]];
+            let len = nb.len();
+            let lo = offsets[i] - base_k;
+            let im = &image[offsets[i]..offsets[i] + len];
+            for e in 0..len {
+                let (j, code) = (nb[e] as usize, im[e]);
+                let xj = pos[j];
+                let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+                if code != NO_SHIFT {
+                    add_assign(&mut del, shifts[code as usize]);
+                }
+                let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+                let rj = radius[j];
+                let radsum = ri + rj;
+                // j > i >= base_i: the offset in the block, or beyond it.
+                let jl = j.wrapping_sub(base_i);
+                let in_block = jl < nloc;
+                let k = lo + e;
+                if rsq >= radsum * radsum {
+                    if HIST {
+                        out.hist[k] = [0.0; 3];
+                    }
+                    if !in_block {
+                        out.pf[k] = [0.0; 3];
+                        out.pl[k] = [0.0; 3];
+                    }
+                    continue;
+                }
+                // Only overlaps beyond the limit need their size (a sqrt and a division).
+                let rmin = ri.min(rj);
+                let deep = radsum - MAX_OVERLAP_FRACTION * rmin;
+                if rsq < deep * deep {
+                    let frac = (radsum - rsq.sqrt()) / rmin;
+                    worst = worse(worst, (frac, ids[i], ids[j] as i64));
+                }
+                let mj = mass[j];
+                // LAMMPS gran/hooke/history: a frozen partner counts as infinitely heavy.
+                let meff = if FIXED && fixed[i] {
+                    mj
+                } else if FIXED && fixed[j] {
+                    mi
+                } else {
+                    mi * mj / (mi + mj)
+                };
+                let vj = vel[j];
+                let (wj, s) = (omega[j], if HIST { out.hist[k] } else { [0.0; 3] });
+                let n = st.len;
+                for a in 0..3 {
+                    st.del[a][n] = del[a];
+                    st.vr[a][n] = vi[a] - vj[a];
+                    st.omega_i[a][n] = wi[a];
+                    st.omega_j[a][n] = wj[a];
+                    st.shear[a][n] = s[a];
+                }
+                st.rsq[n] = rsq;
+                st.radi[n] = ri;
+                st.radj[n] = rj;
+                st.meff[n] = meff;
+                st.i_local[n] = local as u32;
+                st.j_local[n] = if in_block { jl as u32 } else { OTHER_BLOCK };
+                st.entry[n] = k as u32;
+                st.len = n + 1;
+                if st.len == STAGE {
+                    run_law::<S, HIST, UPDATE>(simd, &law, &mut st);
+                    out.add(&mut st, HIST && UPDATE);
+                }
+            }
+        }
+        run_law::<S, HIST, UPDATE>(simd, &law, &mut st);
+        out.add(&mut st, HIST && UPDATE);
+        worst
+    }
+}
+
+/// The pass's outputs for one block.
+struct Out<'a> {
+    f_out: &'a mut [[f64; 3]],
+    t_out: &'a mut [[f64; 3]],
+    hist: &'a mut [[f64; 3]],
+    pf: &'a mut [[f64; 3]],
+    pl: &'a mut [[f64; 3]],
+}
+
+impl Out<'_> {
+    /// Adds the staged results in staging (entry) order, stores the advanced history when
+    /// `write_history`, and empties the stage.
+    #[inline(always)]
+    fn add(&mut self, st: &mut Stage, write_history: bool) {
+        for n in 0..st.len {
+            let fk = [st.force[0][n], st.force[1][n], st.force[2][n]];
+            let lk = [st.lever[0][n], st.lever[1][n], st.lever[2][n]];
+            let (il, jl, k) = (st.i_local[n] as usize, st.j_local[n], st.entry[n] as usize);
+            add_assign(&mut self.f_out[il], fk);
+            sub_scaled(&mut self.t_out[il], st.radi[n], lk);
+            if jl == OTHER_BLOCK {
+                self.pf[k] = fk;
+                self.pl[k] = lk;
+            } else {
+                let jl = jl as usize;
+                sub_assign(&mut self.f_out[jl], fk);
+                sub_scaled(&mut self.t_out[jl], st.radj[n], lk);
+            }
+            if write_history {
+                self.hist[k] = [st.shear_out[0][n], st.shear_out[1][n], st.shear_out[2][n]];
+            }
+        }
+        st.len = 0;
+    }
+}
+
+/// The contact law on the staged contacts, a register of `S` at a time.
+#[inline(always)]
+fn run_law<S: Simd, const HIST: bool, const UPDATE: bool>(simd: S, law: &PairLaw, st: &mut Stage) {
+    let lanes = |a: &[f64; STAGE], c: usize| Lanes(simd, S::as_simd_f64s(a).0[c]);
+    let vec3 =
+        |a: &[[f64; STAGE]; 3], c: usize| [lanes(&a[0], c), lanes(&a[1], c), lanes(&a[2], c)];
+    for c in 0..st.len.div_ceil(S::F64_LANES) {
+        let input = ContactLanes {
+            del: vec3(&st.del, c),
+            rsq: lanes(&st.rsq, c),
+            radi: lanes(&st.radi, c),
+            radj: lanes(&st.radj, c),
+            vr: vec3(&st.vr, c),
+            omega_i: vec3(&st.omega_i, c),
+            omega_j: vec3(&st.omega_j, c),
+            meff: lanes(&st.meff, c),
+            shear: vec3(&st.shear, c),
+        };
+        let r = law.force_lanes::<S, HIST>(simd, &input, UPDATE);
+        for a in 0..3 {
+            S::as_mut_simd_f64s(&mut st.force[a]).0[c] = (r.normal[a] + r.tangential[a]).1;
+            S::as_mut_simd_f64s(&mut st.lever[a]).0[c] = r.torque_lever[a].1;
+            S::as_mut_simd_f64s(&mut st.shear_out[a]).0[c] = r.shear[a].1;
+        }
+    }
+}
