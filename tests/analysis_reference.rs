@@ -80,7 +80,10 @@ fn savage_assumptions_hold_on_the_lammps_reference_run() {
     );
     // Steady discharge found, static bed found, mass flow rate positive with an error bar.
     assert_eq!(s.steady_window_s.len(), 1);
-    assert!(s.frames_used >= 10 && s.static_frames_used >= 1);
+    // Several flow frames for the time-block errors: the reference's collection has 14, of
+    // which the steady window keeps 7 (the run of 2026-12-15; 17 of 17 in the run before the
+    // deletion moved to the orifice plane).
+    assert!(s.frames_used >= 5 && s.static_frames_used >= 1);
     assert!(s.mdot_g_per_s.unwrap() > 0.0 && s.mdot_se.unwrap() > 0.0);
     // Savage with the fitted k overpredicts A (the paper: by 36-100 %).
     assert!(s.a_savage.unwrap() > s.a_fitted.unwrap());

@@ -79,7 +79,11 @@ fn frames_agree_with_lammps_thermo_and_count_file() {
             checked_thermo += 1;
         }
     }
-    assert_eq!(n_frames, 20);
+    let files = glob::glob(&format!("{RUN}/dumps/*.particles.gz"))
+        .unwrap()
+        .count();
+    assert!(files >= 10, "{files} particle dumps");
+    assert_eq!(n_frames, files, "one frame per particle dump");
     assert!(
         checked_thermo >= 4,
         "only {checked_thermo} frames coincide with thermo output"

@@ -134,7 +134,11 @@ fn table2_from_runs_beside_the_paper() {
     }
     assert_eq!(csv.lines().count(), 3);
     let tex = std::fs::read_to_string(out.join("table2.tex")).unwrap();
-    assert!(tex.starts_with("\\begin{tabular}") && tex.contains("S2 & S2-ci & 1 & $2.302 \\pm"));
+    let k_row = format!("S2 & S2-ci & 1 & ${:.3} \\pm", num(&single["k_fitted"]));
+    assert!(
+        tex.starts_with("\\begin{tabular}") && tex.contains(&k_row),
+        "no `{k_row}` in\n{tex}"
+    );
     assert!(tex.trim_end().ends_with("\\end{tabular}"));
 
     // One file by its extension.
