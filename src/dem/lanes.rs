@@ -38,6 +38,12 @@ impl<S: Simd> Lanes<S> {
         Self(self.0, self.0.abs_f64s(self.1))
     }
 
+    /// The smaller of two lanes (of two finite numbers).
+    #[inline(always)]
+    pub fn min(self, other: Self) -> Self {
+        Self(self.0, self.0.min_f64s(self.1, other.1))
+    }
+
     /// `self > other` per lane.
     #[inline(always)]
     pub fn gt(self, other: Self) -> Mask<S> {

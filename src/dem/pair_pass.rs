@@ -20,9 +20,6 @@ use super::state::{add_assign, sub_assign, sub_scaled};
 /// lanes for AVX-512), large enough that the tail of a half-filled register is rare.
 pub const STAGE: usize = 64;
 
-/// Marks a staged pair whose second particle is outside the block.
-const OTHER_BLOCK: u32 = u32::MAX;
-
 /// Touching pairs waiting for the contact law, one per slot, as structure of arrays.
 struct Stage {
     del: [[f64; STAGE]; 3],
@@ -32,6 +29,10 @@ struct Stage {
     vr: [[f64; STAGE]; 3],
     omega_i: [[f64; STAGE]; 3],
     omega_j: [[f64; STAGE]; 3],
+    /// Masses of i and j (g), for m_eff in the lanes; with frozen grains (`FIXED`) m_eff
+    /// itself is staged in `meff` instead.
+    mass_i: [f64; STAGE],
+    mass_j: [f64; STAGE],
     meff: [f64; STAGE],
     shear: [[f64; STAGE]; 3],
     /// Results: pair force on i (dyn), torque lever (dyn), advanced history (cm).
@@ -40,8 +41,8 @@ struct Stage {
     shear_out: [[f64; STAGE]; 3],
     /// Owner, block-local.
     i_local: [u32; STAGE],
-    /// Partner, block-local, or [`OTHER_BLOCK`].
-    j_local: [u32; STAGE],
+    /// Partner.
+    j: [u32; STAGE],
     /// Entry index, block-relative.
     entry: [u32; STAGE],
     len: usize,
@@ -61,13 +62,15 @@ impl Stage {
             vr: zero3,
             omega_i: zero3,
             omega_j: zero3,
+            mass_i: one,
+            mass_j: one,
             meff: one,
             shear: zero3,
             force: zero3,
             lever: zero3,
             shear_out: zero3,
             i_local: [0; STAGE],
-            j_local: [0; STAGE],
+            j: [0; STAGE],
             entry: [0; STAGE],
             len: 0,
         })
@@ -178,35 +181,38 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
                 let jl = j.wrapping_sub(base_i);
                 let in_block = jl < nloc;
                 let k = lo + e;
-                if rsq >= radsum * radsum {
-                    if HIST {
-                        out.hist[k] = [0.0; 3];
-                    }
-                    if !in_block {
-                        out.pf[k] = [0.0; 3];
-                        out.pl[k] = [0.0; 3];
-                    }
-                    continue;
-                }
-                // Only overlaps beyond the limit need their size (a sqrt and a division).
-                let rmin = ri.min(rj);
-                let deep = radsum - MAX_OVERLAP_FRACTION * rmin;
-                if rsq < deep * deep {
-                    let frac = (radsum - rsq.sqrt()) / rmin;
-                    worst = worse(worst, (frac, ids[i], ids[j] as i64));
-                }
+                // Every entry is written to the next free slot, and the slot is kept (the
+                // count advances) only when the pair touches: whether it does is close to a
+                // coin toss in a dense bed, and a branch on it would be mispredicted often.
+                let touching = rsq < radsum * radsum;
                 let mj = mass[j];
-                // LAMMPS gran/hooke/history: a frozen partner counts as infinitely heavy.
-                let meff = if FIXED && fixed[i] {
-                    mj
-                } else if FIXED && fixed[j] {
-                    mi
-                } else {
-                    mi * mj / (mi + mj)
-                };
                 let vj = vel[j];
                 let (wj, s) = (omega[j], if HIST { out.hist[k] } else { [0.0; 3] });
+                // Pairs apart have no history and no force; touching ones get theirs when the
+                // stage is added.
+                if HIST {
+                    out.hist[k] = [0.0; 3];
+                }
+                if !in_block {
+                    out.pf[k] = [0.0; 3];
+                    out.pl[k] = [0.0; 3];
+                }
                 let n = st.len;
+                // Lets the stores below go without bounds checks.
+                assert!(n < STAGE);
+                if FIXED {
+                    // LAMMPS gran/hooke/history: a frozen partner counts as infinitely heavy.
+                    st.meff[n] = if fixed[i] {
+                        mj
+                    } else if fixed[j] {
+                        mi
+                    } else {
+                        mi * mj / (mi + mj)
+                    };
+                } else {
+                    st.mass_i[n] = mi;
+                    st.mass_j[n] = mj;
+                }
                 for a in 0..3 {
                     st.del[a][n] = del[a];
                     st.vr[a][n] = vi[a] - vj[a];
@@ -217,20 +223,20 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
                 st.rsq[n] = rsq;
                 st.radi[n] = ri;
                 st.radj[n] = rj;
-                st.meff[n] = meff;
                 st.i_local[n] = local as u32;
-                st.j_local[n] = if in_block { jl as u32 } else { OTHER_BLOCK };
+                st.j[n] = j as u32;
                 st.entry[n] = k as u32;
-                st.len = n + 1;
+                st.len = n + touching as usize;
                 if st.len == STAGE {
-                    run_law::<S, HIST, UPDATE>(simd, &law, &mut st);
-                    out.add(&mut st, HIST && UPDATE);
+                    let w = run_law::<S, HIST, UPDATE, FIXED>(simd, &law, &mut st, base_i, ids);
+                    worst = worse(worst, w);
+                    out.add(&mut st, base_i, HIST);
                 }
             }
         }
-        run_law::<S, HIST, UPDATE>(simd, &law, &mut st);
-        out.add(&mut st, HIST && UPDATE);
-        worst
+        let w = run_law::<S, HIST, UPDATE, FIXED>(simd, &law, &mut st, base_i, ids);
+        out.add(&mut st, base_i, HIST);
+        worse(worst, w)
     }
 }
 
@@ -244,23 +250,24 @@ struct Out<'a> {
 }
 
 impl Out<'_> {
-    /// Adds the staged results in staging (entry) order, stores the advanced history when
-    /// `write_history`, and empties the stage.
+    /// Adds the staged results in staging (entry) order, stores the history when
+    /// `write_history` (advanced, or as it was without an update), and empties the stage. `base_i`: the block's first particle.
     #[inline(always)]
-    fn add(&mut self, st: &mut Stage, write_history: bool) {
+    fn add(&mut self, st: &mut Stage, base_i: usize, write_history: bool) {
+        let nloc = self.f_out.len();
         for n in 0..st.len {
             let fk = [st.force[0][n], st.force[1][n], st.force[2][n]];
             let lk = [st.lever[0][n], st.lever[1][n], st.lever[2][n]];
-            let (il, jl, k) = (st.i_local[n] as usize, st.j_local[n], st.entry[n] as usize);
+            let (il, k) = (st.i_local[n] as usize, st.entry[n] as usize);
+            let jl = (st.j[n] as usize).wrapping_sub(base_i);
             add_assign(&mut self.f_out[il], fk);
             sub_scaled(&mut self.t_out[il], st.radi[n], lk);
-            if jl == OTHER_BLOCK {
-                self.pf[k] = fk;
-                self.pl[k] = lk;
-            } else {
-                let jl = jl as usize;
+            if jl < nloc {
                 sub_assign(&mut self.f_out[jl], fk);
                 sub_scaled(&mut self.t_out[jl], st.radj[n], lk);
+            } else {
+                self.pf[k] = fk;
+                self.pl[k] = lk;
             }
             if write_history {
                 self.hist[k] = [st.shear_out[0][n], st.shear_out[1][n], st.shear_out[2][n]];
@@ -270,22 +277,53 @@ impl Out<'_> {
     }
 }
 
-/// The contact law on the staged contacts, a register of `S` at a time.
+/// The contact law on the staged contacts, a register of `S` at a time; returns the deepest
+/// overlap beyond [`MAX_OVERLAP_FRACTION`] among them (ids from `ids`, the block starting at
+/// particle `base_i`).
 #[inline(always)]
-fn run_law<S: Simd, const HIST: bool, const UPDATE: bool>(simd: S, law: &PairLaw, st: &mut Stage) {
+fn run_law<S: Simd, const HIST: bool, const UPDATE: bool, const FIXED: bool>(
+    simd: S,
+    law: &PairLaw,
+    st: &mut Stage,
+    base_i: usize,
+    ids: &[u64],
+) -> Worst {
+    let mut worst: Worst = (0.0, 0, 0);
     let lanes = |a: &[f64; STAGE], c: usize| Lanes(simd, S::as_simd_f64s(a).0[c]);
     let vec3 =
         |a: &[[f64; STAGE]; 3], c: usize| [lanes(&a[0], c), lanes(&a[1], c), lanes(&a[2], c)];
+    let max_overlap = Lanes::splat(simd, MAX_OVERLAP_FRACTION);
     for c in 0..st.len.div_ceil(S::F64_LANES) {
+        let (rsq, radi, radj) = (lanes(&st.rsq, c), lanes(&st.radi, c), lanes(&st.radj, c));
+        // Only overlaps beyond the limit need their size (a square root and a division).
+        let radsum = radi + radj;
+        let deep = radsum - max_overlap * radi.min(radj);
+        if (deep * deep).gt(rsq).any() {
+            let first = c * S::F64_LANES;
+            for n in first..(first + S::F64_LANES).min(st.len) {
+                let (rsum, rmin) = (st.radi[n] + st.radj[n], st.radi[n].min(st.radj[n]));
+                let frac = (rsum - st.rsq[n].sqrt()) / rmin;
+                if frac > MAX_OVERLAP_FRACTION {
+                    let i = base_i + st.i_local[n] as usize;
+                    worst = worse(worst, (frac, ids[i], ids[st.j[n] as usize] as i64));
+                }
+            }
+        }
+        let meff = if FIXED {
+            lanes(&st.meff, c)
+        } else {
+            let (mi, mj) = (lanes(&st.mass_i, c), lanes(&st.mass_j, c));
+            mi * mj / (mi + mj)
+        };
         let input = ContactLanes {
             del: vec3(&st.del, c),
-            rsq: lanes(&st.rsq, c),
-            radi: lanes(&st.radi, c),
-            radj: lanes(&st.radj, c),
+            rsq,
+            radi,
+            radj,
             vr: vec3(&st.vr, c),
             omega_i: vec3(&st.omega_i, c),
             omega_j: vec3(&st.omega_j, c),
-            meff: lanes(&st.meff, c),
+            meff,
             shear: vec3(&st.shear, c),
         };
         let r = law.force_lanes::<S, HIST>(simd, &input, UPDATE);
@@ -295,4 +333,5 @@ fn run_law<S: Simd, const HIST: bool, const UPDATE: bool>(simd: S, law: &PairLaw
             S::as_mut_simd_f64s(&mut st.shear_out[a]).0[c] = r.shear[a].1;
         }
     }
+    worst
 }
