@@ -81,7 +81,8 @@ fn table2_from_runs_beside_the_paper() {
         ("k_fitted", "k_fitted", 2.28),
         ("A_fitted", "A_fitted", 103.315),
         ("A_savage", "A_savage", 140.674),
-        ("mdot_g_per_s", "mdot_g_per_s", 76.44),
+        // Table II's 76.44 g/s at L_y = 1 cm, at the ci scene's 0.5 cm (Eq. 10).
+        ("mdot_g_per_s", "mdot_g_per_s", 76.44 * 0.5),
     ] {
         let c = &s2[col];
         let v = num(&c["value"]);

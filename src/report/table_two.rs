@@ -76,7 +76,8 @@ pub struct TableTwoRunRow {
     /// measured r2 (cm^2/s); its error is that of k carried through Eq. 8.
     #[serde(rename = "A_savage")]
     pub a_savage: Compared,
-    /// Mass flow rate (g/s).
+    /// Mass flow rate (g/s); the paper's value is taken at the run's thickness (Eq. 10:
+    /// mdot is proportional to L_y).
     pub mdot_g_per_s: Compared,
     /// What the standard errors are: the spread over seeds, or for one run the fits' own
     /// errors (A, k) and batch means over time (mdot).
@@ -164,6 +165,17 @@ fn numerics_note(scene: &HopperScene) -> String {
     )
 }
 
+/// Thickness of the run over that of its Table I system (1 when it is not one): the paper's
+/// mdot is compared at the run's thickness, since mdot = rho A theta_w L_y (Eq. 10).
+fn thickness_ratio(scene: &HopperScene) -> f64 {
+    let base = scene.name.split('-').next().unwrap_or(&scene.name);
+    system(base).map_or(1.0, |c| scene.geometry.l_y / c.geometry.l_y)
+}
+
+/// How a reduced-scale row's mdot is compared.
+const THICKNESS_NOTE: &str =
+    " (mdot against the paper's at the run's thickness: times L_y / L_y(Table I), Eq. 10)";
+
 /// One system's row.
 pub fn row(s: &SystemResult) -> Result<TableTwoRunRow> {
     let sum = &s.analysis.summary;
@@ -180,7 +192,11 @@ pub fn row(s: &SystemResult) -> Result<TableTwoRunRow> {
         k_fitted: Compared::new(sum.k_fitted, sum.k_se, p.map(|r| r.k_fitted)),
         a_fitted: Compared::new(sum.a_fitted, sum.a_fitted_se, p.map(|r| r.a_fitted)),
         a_savage: Compared::new(sum.a_savage, a_savage_se(s), p.map(|r| r.a_savage)),
-        mdot_g_per_s: Compared::new(sum.mdot_g_per_s, sum.mdot_se, p.map(|r| r.mdot)),
+        mdot_g_per_s: Compared::new(
+            sum.mdot_g_per_s,
+            sum.mdot_se,
+            p.map(|r| r.mdot * thickness_ratio(&s.scene)),
+        ),
         error_source: if sum.runs >= 2 {
             format!("seed-to-seed spread over {} runs", sum.runs)
         } else {
@@ -289,8 +305,8 @@ impl TableTwoFromRuns {
         let shared_scale = compared.len() > 1 && scales.iter().all(|x| *x == scales[0]);
         if shared_scale && scales[0] != "full" {
             s.push_str(&format!(
-                "\nAll systems compared: {} scale, against the paper's full-scale values.\n",
-                scales[0]
+                "\nAll systems compared: {} scale, against the paper's full-scale values{}.\n",
+                scales[0], THICKNESS_NOTE
             ));
         }
         for r in &self.rows {
@@ -301,8 +317,8 @@ impl TableTwoFromRuns {
                 ));
             } else if r.scale != "full" && !shared_scale {
                 s.push_str(&format!(
-                    "\n{}: {} scale, compared with the paper's full-scale values.\n",
-                    r.system, r.scale
+                    "\n{}: {} scale, compared with the paper's full-scale values{}.\n",
+                    r.system, r.scale, THICKNESS_NOTE
                 ));
             }
         }
