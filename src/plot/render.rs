@@ -225,15 +225,16 @@ where
                         .map(|q| q.1)
                 })
             };
-            // Error bars widen the range unless one is longer than the values' own span: a
-            // near-empty bin's huge bar would flatten every curve, so such bars are clipped
-            // at the panel's edge instead.
+            // Error bars widen the range unless one is longer than three times the values'
+            // own span: a near-empty bin's huge bar would flatten every curve, so such bars
+            // are clipped at the panel's edge instead, while bars of the data's own size (a
+            // few scattered points with wide errors) stay whole.
             let (va, vb) = range_of(values());
             let span = vb - va;
             let bars = data.iter().flat_map(|t| {
                 t.y_bars
                     .iter()
-                    .filter(move |b| span.is_nan() || span <= 0.0 || b.2 - b.1 <= span)
+                    .filter(move |b| span.is_nan() || span <= 0.0 || b.2 - b.1 <= 3.0 * span)
                     .flat_map(|b| [b.1, b.2])
             });
             let (a, b) = range_of(values().chain(bars));
