@@ -1,5 +1,5 @@
 //! Packs of `f64` lanes for the contact law: one register of the instruction set `S` that
-//! [`pulp`] picked at run time (AVX-512, AVX2, or one lane with [`pulp::Scalar`]), with the
+//! [`pulp`] picked at run time (AVX2, or one lane with [`pulp::Scalar`]), with the
 //! arithmetic operators, so that the law is written once, as scalar-looking code, and runs on
 //! one contact or on several side by side.
 //!

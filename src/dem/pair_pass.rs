@@ -16,8 +16,9 @@ use super::lanes::Lanes;
 use super::neighbor::NO_SHIFT;
 use super::state::{add_assign, sub_assign, sub_scaled};
 
-/// Contacts gathered before the law runs on them: a multiple of every register width (8
-/// lanes for AVX-512), large enough that the tail of a half-filled register is rare.
+/// Contacts gathered before the law runs on them: a multiple of every register width (4
+/// lanes for AVX2, 8 for AVX-512), large enough that the tail of a half-filled register is
+/// rare.
 pub const STAGE: usize = 64;
 
 /// Touching pairs waiting for the contact law, one per slot, as structure of arrays.
