@@ -161,7 +161,7 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
         };
         for local in 0..nloc {
             let i = base_i + local;
-            let (xi, vi, wi, ri, mi) = (pos[i], vel[i], omega[i], radius[i], mass[i]);
+            let (xi, ri) = (pos[i], radius[i]);
             // One length for every per-entry slice, so that their indexing needs no bounds
             // check.
             let nb = &neigh[offsets[i]..offsets[i + 1]];
@@ -186,9 +186,7 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
                 // count advances) only when the pair touches: whether it does is close to a
                 // coin toss in a dense bed, and a branch on it would be mispredicted often.
                 let touching = rsq < radsum * radsum;
-                let mj = mass[j];
-                let vj = vel[j];
-                let (wj, s) = (omega[j], if HIST { out.hist[k] } else { [0.0; 3] });
+                let s = if HIST { out.hist[k] } else { [0.0; 3] };
                 // Pairs apart have no history and no force; touching ones get theirs when the
                 // stage is added.
                 if HIST {
@@ -201,24 +199,11 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
                 let n = st.len;
                 // Lets the stores below go without bounds checks.
                 assert!(n < STAGE);
-                if FIXED {
-                    // LAMMPS gran/hooke/history: a frozen partner counts as infinitely heavy.
-                    st.meff[n] = if fixed[i] {
-                        mj
-                    } else if fixed[j] {
-                        mi
-                    } else {
-                        mi * mj / (mi + mj)
-                    };
-                } else {
-                    st.mass_i[n] = mi;
-                    st.mass_j[n] = mj;
-                }
+                // Only what the contact test needed is written here; velocities, spins and
+                // masses are gathered for the pairs kept ([`gather`]), so an entry that does
+                // not touch costs little.
                 for a in 0..3 {
                     st.del[a][n] = del[a];
-                    st.vr[a][n] = vi[a] - vj[a];
-                    st.omega_i[a][n] = wi[a];
-                    st.omega_j[a][n] = wj[a];
                     st.shear[a][n] = s[a];
                 }
                 st.rsq[n] = rsq;
@@ -229,15 +214,53 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
                 st.entry[n] = k as u32;
                 st.len = n + touching as usize;
                 if st.len == STAGE {
+                    gather::<FIXED>(&mut st, base_i, vel, omega, mass, fixed);
                     let w = run_law::<S, HIST, UPDATE, FIXED>(simd, &law, &mut st, base_i, ids);
                     worst = worse(worst, w);
                     out.add(&mut st, base_i, HIST);
                 }
             }
         }
+        gather::<FIXED>(&mut st, base_i, vel, omega, mass, fixed);
         let w = run_law::<S, HIST, UPDATE, FIXED>(simd, &law, &mut st, base_i, ids);
         out.add(&mut st, base_i, HIST);
         worse(worst, w)
+    }
+}
+
+/// Fills in the staged pairs' relative velocities, spins and masses (m_eff with frozen
+/// grains) from the particle arrays; `base_i`: the block's first particle.
+#[inline(always)]
+fn gather<const FIXED: bool>(
+    st: &mut Stage,
+    base_i: usize,
+    vel: &[[f64; 3]],
+    omega: &[[f64; 3]],
+    mass: &[f64],
+    fixed: &[bool],
+) {
+    for n in 0..st.len.min(STAGE) {
+        let (i, j) = (base_i + st.i_local[n] as usize, st.j[n] as usize);
+        let (vi, vj, wi, wj) = (vel[i], vel[j], omega[i], omega[j]);
+        let (mi, mj) = (mass[i], mass[j]);
+        for a in 0..3 {
+            st.vr[a][n] = vi[a] - vj[a];
+            st.omega_i[a][n] = wi[a];
+            st.omega_j[a][n] = wj[a];
+        }
+        if FIXED {
+            // LAMMPS gran/hooke/history: a frozen partner counts as infinitely heavy.
+            st.meff[n] = if fixed[i] {
+                mj
+            } else if fixed[j] {
+                mi
+            } else {
+                mi * mj / (mi + mj)
+            };
+        } else {
+            st.mass_i[n] = mi;
+            st.mass_j[n] = mj;
+        }
     }
 }
 
