@@ -98,6 +98,9 @@ pub(crate) struct ByteLines {
     line: u64,
     /// Set when `next_line` handed out a last line that had no newline (the input was cut).
     pub unterminated_line: Option<u64>,
+    /// Bytes per line of the last block taken (0 before the first), to size the reads of the
+    /// next one.
+    line_bytes: usize,
 }
 
 impl ByteLines {
@@ -112,6 +115,7 @@ impl ByteLines {
             eof: false,
             line: 1,
             unterminated_line: None,
+            line_bytes: 0,
         }
     }
 
@@ -128,6 +132,13 @@ impl ByteLines {
     /// Reads more input after what is buffered (up to the buffer's capacity, which doubles
     /// when less than a quarter of it is free); sets `eof` when the stream is exhausted.
     fn fill(&mut self) -> Result<(), ReadError> {
+        self.fill_at_least(0)
+    }
+
+    /// [`Self::fill`], but reading `hint` bytes when `hint > 0`: the rest of a block at its
+    /// expected size, so that the read ends just past the block, which is then handed over
+    /// with its buffer, and only a few bytes of the next frame are moved.
+    fn fill_at_least(&mut self, hint: usize) -> Result<(), ReadError> {
         if self.pos > 0 {
             self.buf.drain(..self.pos);
             self.pos = 0;
@@ -135,7 +146,9 @@ impl ByteLines {
         // Large reads: at least `chunk`, and as much as is buffered already, so that a frame
         // larger than the buffer is gathered in a few doublings.
         let free = self.buf.capacity() - self.buf.len();
-        let want = if free < self.chunk {
+        let want = if hint > 0 {
+            hint
+        } else if free < self.chunk {
             self.chunk.max(self.buf.len())
         } else {
             free
@@ -205,6 +218,18 @@ impl ByteLines {
         }
     }
 
+    /// Bytes to read for `lines` more lines of a block: their size at the last block's bytes
+    /// per line plus room for the next header, or 0 (the default read) before the first
+    /// block.
+    fn block_read_hint(&self, lines: u64) -> usize {
+        const NEXT_HEADER: usize = 4096;
+        if self.line_bytes == 0 {
+            return 0;
+        }
+        let bytes = (lines as usize).saturating_mul(self.line_bytes);
+        bytes.saturating_add(NEXT_HEADER).max(NEXT_HEADER)
+    }
+
     /// Takes up to `n` data lines in one block. Stops early at the end of the input or at a
     /// line that starts with `ITEM:` (a new section: the count in the header was too large),
     /// which is left for the next call.
@@ -221,7 +246,7 @@ impl ByteLines {
         while count < n {
             let start = self.pos + rel;
             if self.buf.len() - start < 5 && !self.eof {
-                self.fill()?;
+                self.fill_at_least(self.block_read_hint(n - count))?;
                 continue;
             }
             let avail = &self.buf[start..self.buf.len()];
@@ -264,7 +289,7 @@ impl ByteLines {
                 break;
             }
             if !self.eof && count < n {
-                self.fill()?;
+                self.fill_at_least(self.block_read_hint(n - count))?;
             }
         }
         let end = self.pos + rel;
@@ -282,6 +307,9 @@ impl ByteLines {
             (bytes, 0)
         };
         self.line += count;
+        if count > 0 {
+            self.line_bytes = rel.div_ceil(count as usize);
+        }
         Ok(Block {
             bytes,
             start,
