@@ -137,7 +137,27 @@ fn report_of_the_reference_run() {
         String::from_utf8_lossy(&forced.stderr)
     );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("| dt25 | 122.1 | 25.35 +- 0.38 |"), "{md}");
+    // The dt25 row as the CSV has it: wall time and mdot +- se.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let dt25: Vec<&str> = lines
+        .find(|l| l.starts_with("dt25,"))
+        .unwrap()
+        .split(',')
+        .collect();
+    let col = |name: &str| -> f64 {
+        dt25[header.iter().position(|h| *h == name).unwrap()]
+            .parse()
+            .unwrap()
+    };
+    let row = format!(
+        "| dt25 | {:.1} | {:.2} +- {:.2} |",
+        col("wall_s"),
+        col("mdot_g_per_s"),
+        col("mdot_se")
+    );
+    assert!(md.contains(&row), "no `{row}` in {md}");
     assert!(md.contains("| kn0.1 |"), "{md}");
     assert!(md.contains("Not measured: left out (--no-bench)"), "{md}");
     check_png(&out.join("figures/work_precision_dem.png"));
