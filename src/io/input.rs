@@ -226,8 +226,9 @@ impl ByteLines {
         if self.line_bytes == 0 {
             return 0;
         }
-        let bytes = (lines as usize).saturating_mul(self.line_bytes);
-        bytes.saturating_add(NEXT_HEADER).max(NEXT_HEADER)
+        (lines as usize)
+            .saturating_mul(self.line_bytes)
+            .saturating_add(NEXT_HEADER)
     }
 
     /// Takes up to `n` data lines in one block. Stops early at the end of the input or at a

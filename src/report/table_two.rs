@@ -104,12 +104,17 @@ pub struct TableTwoFromRuns {
     pub failures: Vec<TableTwoFailure>,
 }
 
+/// The Table I system a scene's name starts with (`S2` for `S2-ci`).
+fn base_name(scene: &HopperScene) -> &str {
+    scene.name.split('-').next().unwrap_or(&scene.name)
+}
+
 /// The Table II row a scene can be compared with: the catalogued system of its name, if the
 /// scene is that system at its scale (seed and time step aside: the time step is numerics, and
 /// `bench settings` measured t_col/15 inside the statistical error). Returns the row or the
 /// reason there is none.
 pub fn paper_row(scene: &HopperScene) -> Result<std::result::Result<TableTwoRow, String>> {
-    let base = scene.name.split('-').next().unwrap_or(&scene.name);
+    let base = base_name(scene);
     let catalogued = match system(base) {
         Ok(s) => s,
         Err(SceneError::UnknownSystem(_)) => {
@@ -148,8 +153,7 @@ fn a_savage_se(s: &SystemResult) -> Option<f64> {
 /// The time step against Table I's, when it differs (e.g. `dt 3.33e-6 s = t_col/15; Table I
 /// 1e-6 s = t_col/50`).
 fn numerics_note(scene: &HopperScene) -> String {
-    let base = scene.name.split('-').next().unwrap_or(&scene.name);
-    let Ok(catalogued) = system(base) else {
+    let Ok(catalogued) = system(base_name(scene)) else {
         return String::new();
     };
     if (scene.dt - catalogued.dt).abs() <= 1e-12 * catalogued.dt {
@@ -168,8 +172,7 @@ fn numerics_note(scene: &HopperScene) -> String {
 /// Thickness of the run over that of its Table I system (1 when it is not one): the paper's
 /// mdot is compared at the run's thickness, since mdot = rho A theta_w L_y (Eq. 10).
 fn thickness_ratio(scene: &HopperScene) -> f64 {
-    let base = scene.name.split('-').next().unwrap_or(&scene.name);
-    system(base).map_or(1.0, |c| scene.geometry.l_y / c.geometry.l_y)
+    system(base_name(scene)).map_or(1.0, |c| scene.geometry.l_y / c.geometry.l_y)
 }
 
 /// How a reduced-scale row's mdot is compared.
