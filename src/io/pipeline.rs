@@ -1,15 +1,22 @@
-//! Parallel parsing with order preserved and memory bounded: one thread splits the input into
-//! raw frames, worker threads parse them, the consumer receives them in input order. At most
-//! `in_flight` frames exist at any time (queued, being parsed, or parsed and waiting), so
-//! memory stays bounded by a few frames whatever the file size.
+//! Parallel parsing with order preserved and memory bounded: worker threads take turns at the
+//! input, each splitting off the next raw frame and then parsing it itself, and the consumer
+//! receives the parsed frames in input order. At most `in_flight` frames exist at any time
+//! (being parsed, or parsed and waiting), so memory stays bounded by a few frames whatever the
+//! file size.
+//!
+//! The thread that reads a frame parses it: its bytes are still in that core's cache, and its
+//! buffer is freed where the next one is allocated (no page faults for fresh buffers). A
+//! separate splitter thread handing frames to parsers cost 10 % more CPU time on two cores
+//! (the frames crossed cores, and the third thread was switched in and out).
 //!
 //! Plain threads rather than a rayon pool: the consumer is a lazy iterator that may stop at any
-//! time, and each job (a whole frame) is coarse, so a shared queue is all the scheduling needed.
+//! time, and each job (a whole frame) is coarse, so a shared lock on the input is all the
+//! scheduling needed.
 
 use std::collections::BTreeMap;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::PathBuf;
-use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{Receiver, Sender, SyncSender, channel, sync_channel};
 use std::sync::{Arc, Mutex};
 
 use super::error::ReadError;
@@ -32,8 +39,24 @@ fn thread_error(e: std::io::Error) -> ReadError {
     }
 }
 
-/// Starts `threads` workers applying `work` to every item of `producer` (run on its own
-/// thread).
+fn panicked(what: &str) -> ReadError {
+    ReadError::format(
+        Path::new("<reader threads>"),
+        0,
+        format!("internal error: a reader thread panicked {what} (please report this input)"),
+    )
+}
+
+/// The input the workers share: the producer and the number of the next item.
+struct Input<P> {
+    producer: P,
+    next_seq: u64,
+    /// The producer is exhausted, failed or panicked: no more items.
+    done: bool,
+}
+
+/// Starts `threads` workers, each taking the next item of `producer` in turn and applying
+/// `work` to it.
 pub(crate) fn ordered<R, T, P, F>(
     producer: P,
     threads: usize,
@@ -48,23 +71,23 @@ where
     let threads = threads.max(1);
     let in_flight = 2 * threads + 2;
     let (permit_tx, permit_rx) = sync_channel::<()>(in_flight);
-    let (job_tx, job_rx) = sync_channel::<(u64, R)>(in_flight);
-    let (res_tx, res_rx) = std::sync::mpsc::channel::<Tagged<T>>();
-    let job_rx = Arc::new(Mutex::new(job_rx));
+    let (res_tx, res_rx) = channel::<Tagged<T>>();
+    let input = Arc::new(Mutex::new(Input {
+        producer,
+        next_seq: 0,
+        done: false,
+    }));
     let work = Arc::new(work);
     for k in 0..threads {
-        let job_rx = Arc::clone(&job_rx);
-        let res_tx = res_tx.clone();
+        let input = Arc::clone(&input);
+        let permits = permit_tx.clone();
+        let results = res_tx.clone();
         let work = Arc::clone(&work);
         std::thread::Builder::new()
-            .name(format!("hopper-fit-parse-{k}"))
-            .spawn(move || worker(&job_rx, &res_tx, &*work))
+            .name(format!("hopper-fit-read-{k}"))
+            .spawn(move || worker(&input, &permits, &results, &*work))
             .map_err(thread_error)?;
     }
-    std::thread::Builder::new()
-        .name("hopper-fit-split".into())
-        .spawn(move || split(producer, &permit_tx, &job_tx, &res_tx))
-        .map_err(thread_error)?;
     Ok(Ordered {
         results: Some(res_rx),
         permits: Some(permit_rx),
@@ -73,54 +96,50 @@ where
     })
 }
 
-fn worker<R, T, F>(
-    jobs: &Mutex<Receiver<(u64, R)>>,
-    results: &std::sync::mpsc::Sender<Tagged<T>>,
+/// Takes the next item and its number, or `None` when there are no more. A producer error or
+/// panic is the last item.
+fn take<R, P>(input: &Mutex<Input<P>>) -> Option<(u64, Result<R, ReadError>)>
+where
+    P: Iterator<Item = Result<R, ReadError>>,
+{
+    let mut input = input.lock().ok()?;
+    if input.done {
+        return None;
+    }
+    let item = catch_unwind(AssertUnwindSafe(|| input.producer.next()))
+        .unwrap_or_else(|_| Some(Err(panicked("splitting the input"))));
+    let Some(item) = item else {
+        input.done = true;
+        return None;
+    };
+    input.done = item.is_err();
+    let seq = input.next_seq;
+    input.next_seq += 1;
+    Some((seq, item))
+}
+
+fn worker<R, T, P, F>(
+    input: &Mutex<Input<P>>,
+    permits: &SyncSender<()>,
+    results: &Sender<Tagged<T>>,
     work: &F,
 ) where
+    P: Iterator<Item = Result<R, ReadError>>,
     F: Fn(R) -> Result<T, ReadError>,
 {
-    loop {
-        let job = match jobs.lock() {
-            Ok(rx) => rx.recv(),
-            Err(_) => return,
+    // The permit is taken before the item, so that a worker never holds the input while it
+    // waits for the consumer. At the end a worker may take a permit and find nothing: it is
+    // never given back, which only matters once no items are left.
+    while permits.send(()).is_ok() {
+        let Some((seq, item)) = take(input) else {
+            return;
         };
-        let Ok((seq, raw)) = job else { return };
-        let result = catch_unwind(AssertUnwindSafe(|| work(raw))).unwrap_or_else(|_| {
-            Err(ReadError::format(
-                std::path::Path::new("<reader threads>"),
-                0,
-                "internal error: a parser thread panicked (please report this input)",
-            ))
+        let result = item.and_then(|raw| {
+            catch_unwind(AssertUnwindSafe(|| work(raw)))
+                .unwrap_or_else(|_| Err(panicked("parsing a frame")))
         });
         if results.send((seq, result)).is_err() {
             return;
-        }
-    }
-}
-
-fn split<R, T, P>(
-    producer: P,
-    permits: &SyncSender<()>,
-    jobs: &SyncSender<(u64, R)>,
-    results: &std::sync::mpsc::Sender<Tagged<T>>,
-) where
-    P: Iterator<Item = Result<R, ReadError>>,
-{
-    for (seq, item) in (0u64..).zip(producer) {
-        if permits.send(()).is_err() {
-            return;
-        }
-        match item {
-            Ok(raw) => {
-                if jobs.send((seq, raw)).is_err() {
-                    return;
-                }
-            }
-            Err(e) => {
-                let _ = results.send((seq, Err(e)));
-                return;
-            }
         }
     }
 }
