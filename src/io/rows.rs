@@ -188,22 +188,26 @@ fn parse_point(b: &[u8]) -> Option<(f64, usize)> {
     Some((f64::from_bits(v.to_bits() | u64::from(neg) << 63), end))
 }
 
-/// Parses the float at the start of `b`: the fast paths, else `fast-float2`.
+/// Parses the float at the start of `b`: the fast paths, else `fast-float2`. Returns the value
+/// and the number of bytes used, 0 when `b` does not start with a number. A pair rather than
+/// an `Option` of one: the pair comes back in registers from the out-of-line general case,
+/// while with the `Option` the three paths met in a stack slot, stored and reloaded for every
+/// field.
 #[inline(always)]
-fn parse_float(b: &[u8]) -> Option<(f64, usize)> {
+fn parse_float(b: &[u8]) -> (f64, usize) {
     if let Some(p) = parse_point(b) {
-        return Some(p);
+        return p;
     }
     match parse_plain(b) {
-        Some(p) => Some(p),
+        Some(p) => p,
         None => parse_general(b),
     }
 }
 
 /// The general case, out of line: rare in a dump, and kept out of the row loop's code.
 #[inline(never)]
-fn parse_general(b: &[u8]) -> Option<(f64, usize)> {
-    fast_float2::parse_partial::<f64, _>(b).ok()
+fn parse_general(b: &[u8]) -> (f64, usize) {
+    fast_float2::parse_partial::<f64, _>(b).unwrap_or((0.0, 0))
 }
 
 /// How a column is parsed.
@@ -270,23 +274,160 @@ fn field_len(s: &[u8]) -> usize {
 }
 
 /// Parses `block` (its `lines` rows) with one `Kind` per column; `names` are the column names
-/// for messages. The fields are walked through the whole block rather than line by line (no
-/// newline search per line): a newline before the last column, or a field running into one,
-/// is caught like any other short line, and after the last column the newline is usually the
-/// very next byte.
+/// for messages.
+///
+/// The block is cut at a newline into two parts that are parsed side by side, a column of
+/// each part in turn: where a field ends is known only once it is parsed, so a single walk
+/// through the fields is one long chain of dependent steps, which the processor can only
+/// follow one field at a time; independent parts give it several chains to run at once. The
+/// parts only ever succeed: at the first field or line that is not as expected, the block is
+/// parsed again one line after the other by [`parse_rows_in_order`], which finds and reports
+/// the first error as it is.
 pub(crate) fn parse_rows(
     file: &Path,
     block: &Block,
     kinds: &[Kind],
     names: &[String],
 ) -> Result<Parsed, ReadError> {
+    match parse_rows_side_by_side(block, kinds) {
+        Some(parsed) => Ok(parsed),
+        None => parse_rows_in_order(file, block, kinds, names),
+    }
+}
+
+/// Empty column vectors for `kinds`, with room for `rows` values each.
+fn empty_columns(kinds: &[Kind], rows: usize) -> Parsed {
     let nint = kinds.iter().filter(|k| matches!(k, Kind::Int(_))).count();
     let nfloat = kinds.iter().filter(|k| matches!(k, Kind::Float(_))).count();
-    let rows = block.lines as usize;
-    let mut out = Parsed {
+    Parsed {
         ints: (0..nint).map(|_| Vec::with_capacity(rows)).collect(),
         floats: (0..nfloat).map(|_| Vec::with_capacity(rows)).collect(),
+    }
+}
+
+/// The next field of a line as the bits of its value (the integer, or the float's bits; 0 for a
+/// skipped column) and `s` moved past it; `None` when it is not a valid field of this kind, or
+/// the line ends before it. The same tests as [`parse_rows_in_order`], without its messages.
+#[inline(always)]
+fn next_field(s: &mut &[u8], kind: Kind) -> Option<u64> {
+    match *s {
+        [b' ', x, ..] if *x > b' ' => *s = &s[1..],
+        _ => {
+            let blanks = s
+                .iter()
+                .position(|&x| x != b' ' && x != b'\t')
+                .unwrap_or(s.len());
+            *s = &s[blanks..];
+            if matches!(s.first(), None | Some(b'\r' | b'\n')) {
+                return None;
+            }
+        }
+    }
+    let (bits, used) = match kind {
+        Kind::Float(_) => {
+            let (v, k) = parse_float(s);
+            if k == 0 || !v.is_finite() {
+                return None;
+            }
+            (v.to_bits(), k)
+        }
+        Kind::Int(_) => atoi_simd::parse_prefix_pos::<u64, false>(s).ok()?,
+        Kind::Skip => (0, field_len(s)),
     };
+    if s.get(used).is_some_and(|&x| !is_end(x)) {
+        return None;
+    }
+    *s = &s[used..];
+    Some(bits)
+}
+
+/// Moves `s` past the end of a line whose fields have all been taken; `false` when more
+/// fields follow on it.
+#[inline(always)]
+fn end_of_line(s: &mut &[u8]) -> bool {
+    if let [b'\n', r @ ..] = *s {
+        *s = r;
+        return true;
+    }
+    let k = memchr::memchr(b'\n', s).unwrap_or(s.len());
+    if !s[..k].iter().all(|&x| is_sep(x)) {
+        return false;
+    }
+    *s = s.get(k + 1..).unwrap_or_default();
+    true
+}
+
+/// Stores a field's value (bits as from [`next_field`]) in its column.
+#[inline(always)]
+fn store(out: &mut Parsed, kind: Kind, bits: u64) {
+    match kind {
+        Kind::Int(i) => out.ints[i].push(bits),
+        Kind::Float(i) => out.floats[i].push(f64::from_bits(bits)),
+        Kind::Skip => {}
+    }
+}
+
+/// The fast path of [`parse_rows`]: `None` if anything is not as expected, including the
+/// number of lines.
+fn parse_rows_side_by_side(block: &Block, kinds: &[Kind]) -> Option<Parsed> {
+    let data = block.data();
+    let rows = block.lines as usize;
+    // The second part starts at the line start nearest after the middle byte.
+    let half = data.len() / 2;
+    let cut = half + memchr::memchr(b'\n', &data[half..]).map_or(data.len() - half, |k| k + 1);
+    let (mut a, mut b) = data.split_at(cut);
+    let mut out_a = empty_columns(kinds, rows / 2 + 1);
+    let mut out_b = empty_columns(kinds, rows / 2 + 1);
+    let mut lines = 0;
+    while !a.is_empty() && !b.is_empty() {
+        for &kind in kinds {
+            let field_a = next_field(&mut a, kind);
+            let field_b = next_field(&mut b, kind);
+            store(&mut out_a, kind, field_a?);
+            store(&mut out_b, kind, field_b?);
+        }
+        if !(end_of_line(&mut a) && end_of_line(&mut b)) {
+            return None;
+        }
+        lines += 2;
+    }
+    // What is left of the longer part, one line at a time.
+    for (out, part) in [(&mut out_a, &mut a), (&mut out_b, &mut b)] {
+        while !part.is_empty() {
+            for &kind in kinds {
+                store(out, kind, next_field(part, kind)?);
+            }
+            if !end_of_line(part) {
+                return None;
+            }
+            lines += 1;
+        }
+    }
+    if lines != rows {
+        return None;
+    }
+    for (col, more) in out_a.ints.iter_mut().zip(out_b.ints) {
+        col.extend_from_slice(&more);
+    }
+    for (col, more) in out_a.floats.iter_mut().zip(out_b.floats) {
+        col.extend_from_slice(&more);
+    }
+    Some(out_a)
+}
+
+/// Parses `block` one line after the other, reporting the first line that is not as expected
+/// with its number and what was expected. The fields are walked through the whole block rather
+/// than line by line (no newline search per line): a newline before the last column, or a
+/// field running into one, is caught like any other short line, and after the last column the
+/// newline is usually the very next byte.
+fn parse_rows_in_order(
+    file: &Path,
+    block: &Block,
+    kinds: &[Kind],
+    names: &[String],
+) -> Result<Parsed, ReadError> {
+    let rows = block.lines as usize;
+    let mut out = empty_columns(kinds, rows);
     let ncol = kinds.len();
     let mut s = block.data();
     for row in 0..rows {
@@ -312,7 +453,7 @@ pub(crate) fn parse_rows(
             }
             let used = match *kind {
                 Kind::Float(i) => match parse_float(s) {
-                    Some((v, k)) if s.get(k).is_none_or(|&x| is_end(x)) => {
+                    (v, k) if k > 0 && s.get(k).is_none_or(|&x| is_end(x)) => {
                         if !v.is_finite() {
                             return Err(ReadError::format(
                                 file,
@@ -421,7 +562,7 @@ mod tests {
                 // Alone (the byte-by-byte digit runs) and followed by more of a dump (the
                 // eight-byte words, which look past the field).
                 for text in [s.clone(), format!("{s}\n12345678 9"), format!("{s} 0.25")] {
-                    let got = parse_float(text.as_bytes()).unwrap();
+                    let got = parse_float(text.as_bytes());
                     assert_eq!(got.1, want.1, "{text}");
                     assert_eq!(got.0.to_bits(), want.0.to_bits(), "{text}");
                     checked += usize::from(parse_plain(text.as_bytes()).is_some());
@@ -441,7 +582,7 @@ mod tests {
             "12345678901234567890",
         ] {
             assert_eq!(
-                parse_float(s.as_bytes()).map(|p| p.1),
+                Some(parse_float(s.as_bytes()).1).filter(|&k| k > 0),
                 fast_float2::parse_partial::<f64, _>(s.as_bytes())
                     .ok()
                     .map(|p| p.1),
@@ -532,6 +673,100 @@ mod tests {
         assert_eq!(e.to_string(), "f.dump:10: expected 3 columns, found 2");
         let e = parse_rows(f, &block("1 2 3 4\n", 1), &kinds, &names(3)).unwrap_err();
         assert_eq!(e.to_string(), "f.dump:10: expected 3 columns, found 4");
+    }
+
+    /// Both halves of a block parsed side by side give what one walk in order gives: the same
+    /// columns bit for bit, or the same first error, on random blocks of valid and broken
+    /// lines, with the line count right or wrong and the last newline present or not.
+    #[test]
+    fn side_by_side_halves_agree_with_parsing_in_order() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = |m: u64| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state % m
+        };
+        let fields = [
+            "1",
+            "42",
+            "0.5",
+            "-0.0875932",
+            "0.00123169",
+            "3.5e-07",
+            "-12",
+            "x",
+            "nan",
+            "",
+            "1.",
+            "7 ",
+            "\t2",
+            "1e5",
+        ];
+        let kinds = [Kind::Int(0), Kind::Float(0), Kind::Skip, Kind::Float(1)];
+        let f = Path::new("f.dump");
+        let (mut ok, mut failed, mut fast) = (0, 0, 0);
+        for _ in 0..4000 {
+            let lines = next(9) as usize;
+            let mut text = String::new();
+            for _ in 0..lines {
+                let broken = next(40) == 0;
+                let ncol = if broken { next(6) as usize } else { 4 };
+                for c in 0..ncol {
+                    let field = if broken || c == 2 {
+                        fields[next(fields.len() as u64) as usize]
+                    } else if c == 0 {
+                        fields[next(2) as usize]
+                    } else {
+                        fields[2 + next(5) as usize]
+                    };
+                    text.push_str(if c == 0 { "" } else { " " });
+                    text.push_str(field);
+                }
+                text.push_str(if next(10) == 0 { "\r\n" } else { "\n" });
+            }
+            if next(4) == 0 {
+                text.pop();
+            }
+            let count = match next(10) {
+                0 => lines as u64 + 1,
+                1 => (lines as u64).saturating_sub(1),
+                _ => lines as u64,
+            };
+            let b = Block {
+                unterminated: !text.is_empty() && !text.ends_with('\n'),
+                ..block(&text, count)
+            };
+            let want = parse_rows_in_order(f, &b, &kinds, &names(4));
+            let got = parse_rows(f, &b, &kinds, &names(4));
+            // The in-order walk stops after `count` rows; a real block has no more lines.
+            let exact = count == lines as u64;
+            fast += usize::from(exact && parse_rows_side_by_side(&b, &kinds).is_some());
+            let valid = usize::from(exact && want.is_ok());
+            match (want, got) {
+                (Ok(w), Ok(g)) => {
+                    assert_eq!(w.ints, g.ints, "{text:?}");
+                    let bits = |p: &Parsed| -> Vec<Vec<u64>> {
+                        p.floats
+                            .iter()
+                            .map(|c| c.iter().map(|v| v.to_bits()).collect())
+                            .collect()
+                    };
+                    assert_eq!(bits(&w), bits(&g), "{text:?}");
+                    ok += valid;
+                }
+                (Err(w), Err(g)) => {
+                    assert_eq!(w.to_string(), g.to_string(), "{text:?}");
+                    failed += 1;
+                }
+                (w, g) => panic!("{text:?}: in order {w:?}, side by side {g:?}"),
+            }
+        }
+        assert!(ok > 1000 && failed > 500, "{ok} parsed, {failed} refused");
+        assert_eq!(
+            fast, ok,
+            "the side-by-side path must parse every valid block"
+        );
     }
 
     #[test]
