@@ -416,10 +416,7 @@ fn parse_rows_side_by_side(block: &Block, kinds: &[Kind]) -> Option<Parsed> {
 }
 
 /// Parses `block` one line after the other, reporting the first line that is not as expected
-/// with its number and what was expected. The fields are walked through the whole block rather
-/// than line by line (no newline search per line): a newline before the last column, or a
-/// field running into one, is caught like any other short line, and after the last column the
-/// newline is usually the very next byte.
+/// with its number and what was expected.
 fn parse_rows_in_order(
     file: &Path,
     block: &Block,
@@ -428,93 +425,64 @@ fn parse_rows_in_order(
 ) -> Result<Parsed, ReadError> {
     let rows = block.lines as usize;
     let mut out = empty_columns(kinds, rows);
-    let ncol = kinds.len();
     let mut s = block.data();
     for row in 0..rows {
         let line_no = block.first_line + row as u64;
-        for (c, kind) in kinds.iter().enumerate() {
-            match s {
-                // The usual single space before a field: no loop.
-                [b' ', x, ..] if *x > b' ' => s = &s[1..],
-                _ => {
-                    let blanks = s
-                        .iter()
-                        .position(|&x| x != b' ' && x != b'\t')
-                        .unwrap_or(s.len());
-                    s = &s[blanks..];
-                    if matches!(s.first(), None | Some(b'\r' | b'\n')) {
-                        return Err(ReadError::format(
-                            file,
-                            line_no,
-                            format!("expected {ncol} columns, found {c}"),
-                        ));
-                    }
-                }
-            }
-            let used = match *kind {
-                Kind::Float(i) => match parse_float(s) {
-                    (v, k) if k > 0 && s.get(k).is_none_or(|&x| is_end(x)) => {
-                        if !v.is_finite() {
-                            return Err(ReadError::format(
-                                file,
-                                line_no,
-                                format!(
-                                    "column `{}`: expected a finite number, found `{}` \
-                                     (nan and inf are refused: they mean the run had blown up)",
-                                    names[c],
-                                    excerpt(&s[..field_len(s)])
-                                ),
-                            ));
-                        }
-                        out.floats[i].push(v);
-                        Some(k)
-                    }
-                    _ => None,
-                },
-                Kind::Int(i) => match atoi_simd::parse_prefix_pos::<u64, false>(s) {
-                    Ok((v, k)) if s.get(k).is_none_or(|&x| is_end(x)) => {
-                        out.ints[i].push(v);
-                        Some(k)
-                    }
-                    _ => None,
-                },
-                Kind::Skip => Some(field_len(s)),
+        for (c, &kind) in kinds.iter().enumerate() {
+            let at = s;
+            let Some(bits) = next_field(&mut s, kind) else {
+                let what = field_error(at, kind, c, kinds.len(), &names[c]);
+                return Err(ReadError::format(file, line_no, what));
             };
-            let Some(used) = used else {
-                let what = match kind {
-                    Kind::Int(_) => "a non-negative integer",
-                    _ => "a number",
-                };
-                return Err(ReadError::format(
-                    file,
-                    line_no,
-                    format!(
-                        "column `{}`: expected {what}, found `{}`",
-                        names[c],
-                        excerpt(&s[..field_len(s)])
-                    ),
-                ));
-            };
-            s = &s[used..];
+            store(&mut out, kind, bits);
         }
-        // The line's end: usually its newline right after the last field.
-        if let [b'\n', r @ ..] = s {
-            s = r;
-            continue;
-        }
-        let k = memchr::memchr(b'\n', s).unwrap_or(s.len());
-        let (tail, r) = s.split_at(k);
-        if !tail.iter().all(|&x| is_sep(x)) {
-            let extra = tail.split(|&x| is_sep(x)).filter(|t| !t.is_empty()).count();
+        if !end_of_line(&mut s) {
+            let k = memchr::memchr(b'\n', s).unwrap_or(s.len());
+            let extra = s[..k]
+                .split(|&x| is_sep(x))
+                .filter(|t| !t.is_empty())
+                .count();
             return Err(ReadError::format(
                 file,
                 line_no,
-                format!("expected {ncol} columns, found {}", ncol + extra),
+                format!(
+                    "expected {} columns, found {}",
+                    kinds.len(),
+                    kinds.len() + extra
+                ),
             ));
         }
-        s = r.get(1..).unwrap_or_default();
     }
     Ok(out)
+}
+
+/// What is wrong with the field of column `c` (of `ncol`, called `name`) at the start of `s`,
+/// which [`next_field`] refused.
+fn field_error(s: &[u8], kind: Kind, c: usize, ncol: usize, name: &str) -> String {
+    let blanks = s
+        .iter()
+        .position(|&x| x != b' ' && x != b'\t')
+        .unwrap_or(s.len());
+    let s = &s[blanks..];
+    if matches!(s.first(), None | Some(b'\r' | b'\n')) {
+        return format!("expected {ncol} columns, found {c}");
+    }
+    let field = &s[..field_len(s)];
+    let what = match kind {
+        Kind::Float(_) if parse_float(field).1 == field.len() => {
+            return format!(
+                "column `{name}`: expected a finite number, found `{}` (nan and inf are \
+                 refused: they mean the run had blown up)",
+                excerpt(field)
+            );
+        }
+        Kind::Int(_) => "a non-negative integer",
+        _ => "a number",
+    };
+    format!(
+        "column `{name}`: expected {what}, found `{}`",
+        excerpt(field)
+    )
 }
 
 #[cfg(test)]
