@@ -181,11 +181,12 @@ fn apply(mut b: Vec<u8>, m: &Mutation) -> Vec<u8> {
 
 /// An error must name the file and a line within it (or one past the end, for truncation).
 fn check_error(e: &ReadError, bytes: &[u8]) -> Result<(), TestCaseError> {
-    let lines = bytes.iter().filter(|&&c| c == b'\n').count() as u64 + 1;
+    let newlines = bytes.iter().filter(|&&c| c == b'\n').count() as u64;
+    let lines = newlines + u64::from(!bytes.is_empty() && !bytes.ends_with(b"\n"));
     prop_assert_eq!(e.file(), Some(Path::new(NAME)), "{}", e);
     let line = e.line().unwrap_or(0);
     prop_assert!(
-        line >= 1 && line <= lines,
+        line >= 1 && line <= lines + 1,
         "line {} of {}: {}",
         line,
         lines,
@@ -237,6 +238,31 @@ proptest! {
             }
         }
     }
+}
+
+/// Regression (found by the property test in CI): a file cut inside its first line and then
+/// stripped of its first field is one blank line without a newline. The reader calls it empty
+/// at line 2, one past its end; the check counted a last line without a newline as past the
+/// end and allowed only line 1.
+#[test]
+fn an_unterminated_blank_line_is_an_empty_file_ending_at_line_2() {
+    let mut b = dump_local(&[(0, 4), (10, 2)]).into_bytes();
+    for m in [
+        Mutation::Truncate(17040307005247005266),
+        Mutation::DeleteField(0),
+    ] {
+        b = apply(b, &m);
+    }
+    assert!(!b.contains(&b'\n') && !b.is_empty(), "{b:?}");
+    let e = DumpLocalReader::from_reader(std::io::Cursor::new(b.clone()), NAME)
+        .contacts(Default::default())
+        .find_map(Result::err)
+        .expect("an error");
+    assert!(
+        e.to_string().starts_with(&format!("{NAME}:2: empty file")),
+        "{e}"
+    );
+    check_error(&e, &b).unwrap();
 }
 
 #[test]
