@@ -325,6 +325,8 @@ impl ByteLines {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, RngCore, SeedableRng};
+    use rand_pcg::Pcg64;
 
     fn lines(text: &'static [u8]) -> ByteLines {
         ByteLines::new(Box::new(text), Arc::from(Path::new("t.txt")))
@@ -373,13 +375,8 @@ mod tests {
             b"ITEMS\n",
             b"7",
         ];
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = |m: u64| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state % m
-        };
+        let mut rng = Pcg64::seed_from_u64(1);
+        let mut next = |m: u64| rng.random_range(0..m);
         for _ in 0..300 {
             let text: Vec<u8> = (0..next(12))
                 .flat_map(|_| pieces[next(6) as usize].iter().copied())

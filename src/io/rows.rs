@@ -488,6 +488,8 @@ fn field_error(s: &[u8], kind: Kind, c: usize, ncol: usize, name: &str) -> Strin
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, RngCore, SeedableRng};
+    use rand_pcg::Pcg64;
 
     fn block(text: &str, lines: u64) -> Block {
         Block {
@@ -504,13 +506,8 @@ mod tests {
 
     #[test]
     fn fast_path_agrees_with_fast_float2() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut rng = Pcg64::seed_from_u64(1);
+        let mut next = || rng.next_u64();
         let (mut checked, mut pointed) = (0, 0);
         for _ in 0..20_000 {
             let bits = next();
@@ -562,16 +559,11 @@ mod tests {
     #[test]
     fn word_digits_agree_with_the_byte_loop() {
         let alphabet = b"0123456789019.e- \n/:\x00\xff";
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rng = Pcg64::seed_from_u64(2);
         for len in 0..30 {
             for _ in 0..300 {
                 let s: Vec<u8> = (0..len)
-                    .map(|_| {
-                        state ^= state << 13;
-                        state ^= state >> 7;
-                        state ^= state << 17;
-                        alphabet[(state % alphabet.len() as u64) as usize]
-                    })
+                    .map(|_| alphabet[rng.random_range(0..alphabet.len())])
                     .collect();
                 for (i, m) in [(0, 0), (1, 7), (2, 123)] {
                     let i = i.min(s.len());
@@ -599,16 +591,11 @@ mod tests {
     #[test]
     fn field_len_matches_a_byte_scan() {
         let alphabet = b"0123456789.-e \t\r\n\x0bx\xc3\xa9\x80\x7f";
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rng = Pcg64::seed_from_u64(2);
         for len in 0..40 {
             for _ in 0..200 {
                 let s: Vec<u8> = (0..len)
-                    .map(|_| {
-                        state ^= state << 13;
-                        state ^= state >> 7;
-                        state ^= state << 17;
-                        alphabet[(state % alphabet.len() as u64) as usize]
-                    })
+                    .map(|_| alphabet[rng.random_range(0..alphabet.len())])
                     .collect();
                 let want = s.iter().position(|&x| is_end(x)).unwrap_or(s.len());
                 assert_eq!(field_len(&s), want, "{s:?}");
@@ -648,13 +635,8 @@ mod tests {
     /// lines, with the line count right or wrong and the last newline present or not.
     #[test]
     fn side_by_side_halves_agree_with_parsing_in_order() {
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = |m: u64| {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state % m
-        };
+        let mut rng = Pcg64::seed_from_u64(1);
+        let mut next = |m: u64| rng.random_range(0..m);
         let fields = [
             "1",
             "42",
