@@ -189,7 +189,15 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
             Some(count_from_file(p, scene.dt, scene.particles.mean_mass())?),
             p.display().to_string(),
         ),
-        None => (None, "frames".to_string()),
+        None => {
+            warnings.push(
+                "no particle count file (`fix ave/time` of N(t), the decks' count.txt): the \
+                 steady window and the mass flow rate come from the atom counts of the dumped \
+                 frames alone, which are coarser"
+                    .to_string(),
+            );
+            (None, "frames".to_string())
+        }
     };
     let run = analyzer
         .finish_with_series(count)

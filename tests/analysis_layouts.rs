@@ -1,0 +1,159 @@
+//! The analysis does not depend on how a run's output is laid out. The committed LAMMPS
+//! reference run (per-frame gzip files, the decks' column order) is rewritten as a user's own
+//! deck might leave it: all particle frames in one plain multi-frame file with the columns in
+//! reverse order, all contact frames in one gzip file with theirs rotated, under names that say
+//! nothing of their kind. Both layouts must give the same numbers, bit for bit.
+
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const RUN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reference_data/lammps/S2-ci");
+
+/// The text of a gzip file.
+fn gunzip(path: &Path) -> String {
+    let mut text = String::new();
+    flate2::read::MultiGzDecoder::new(std::fs::File::open(path).unwrap())
+        .read_to_string(&mut text)
+        .unwrap();
+    text
+}
+
+/// `text` with the columns of every `ITEM: <section>` table put in the order `order` gives for
+/// the number of columns (new column j is old column order[j]).
+fn reorder_columns(text: &str, section: &str, order: impl Fn(usize) -> Vec<usize>) -> String {
+    let prefix = format!("ITEM: {section} ");
+    let mut out = String::with_capacity(text.len());
+    let mut perm: Option<Vec<usize>> = None;
+    for line in text.lines() {
+        let fields: Vec<&str> = if let Some(names) = line.strip_prefix(&prefix) {
+            let names: Vec<&str> = names.split_whitespace().collect();
+            let p = order(names.len());
+            let line: Vec<&str> = p.iter().map(|&k| names[k]).collect();
+            out.push_str(&prefix);
+            out.push_str(&line.join(" "));
+            out.push('\n');
+            perm = Some(p);
+            continue;
+        } else if line.starts_with("ITEM:") {
+            perm = None;
+            vec![line]
+        } else if let Some(p) = &perm {
+            let f: Vec<&str> = line.split_whitespace().collect();
+            assert_eq!(f.len(), p.len(), "a data line of the reference run: {line}");
+            p.iter().map(|&k| f[k]).collect()
+        } else {
+            vec![line]
+        };
+        out.push_str(&fields.join(" "));
+        out.push('\n');
+    }
+    out
+}
+
+/// The reference run's files of one kind (by name), in timestep order.
+fn reference_files(kind: &str) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(Path::new(RUN).join("dumps"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.to_string_lossy().contains(kind))
+        .collect();
+    // The step in the names is zero-padded, so the names sort in time order.
+    files.sort();
+    assert!(files.len() > 5, "the reference run has {kind} files");
+    files
+}
+
+/// The main command's JSON summary for the run in `dumps`.
+fn analyse(dumps: &[PathBuf], out: &Path) -> serde_json::Value {
+    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
+        .arg("--dumps")
+        .args(dumps)
+        .args(["--json", "--quiet", "--figures", "none", "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+/// The reference run rewritten into `dir/my_run` (see the module doc); returns the particle
+/// and contact files.
+fn rewrite_reference_run(dir: &Path) -> [PathBuf; 2] {
+    let run = dir.join("my_run");
+    std::fs::create_dir(&run).unwrap();
+    for f in ["scene.toml", "count.txt"] {
+        std::fs::copy(Path::new(RUN).join(f), run.join(f)).unwrap();
+    }
+    let reversed = |n: usize| (0..n).rev().collect::<Vec<_>>();
+    let rotated = |n: usize| (0..n).map(|j| (j + 3) % n).collect::<Vec<_>>();
+    let mut particles = String::new();
+    for f in reference_files("particles") {
+        particles.push_str(&reorder_columns(&gunzip(&f), "ATOMS", reversed));
+    }
+    std::fs::write(run.join("trajectory.lammpstrj"), &particles).unwrap();
+    let mut contacts = flate2::write::GzEncoder::new(
+        std::fs::File::create(run.join("pairs.out")).unwrap(),
+        flate2::Compression::fast(),
+    );
+    for f in reference_files("contacts") {
+        contacts
+            .write_all(reorder_columns(&gunzip(&f), "ENTRIES", rotated).as_bytes())
+            .unwrap();
+    }
+    contacts.finish().unwrap();
+    [run.join("trajectory.lammpstrj"), run.join("pairs.out")]
+}
+
+#[test]
+fn one_plain_file_with_other_column_orders_gives_the_same_fits_as_the_lammps_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let rewritten = rewrite_reference_run(dir.path());
+    let original = analyse(
+        &[reference_files("particles"), reference_files("contacts")].concat(),
+        &dir.path().join("out-original"),
+    );
+    let rewritten = analyse(&rewritten, &dir.path().join("out-rewritten"));
+    let (mut original, mut rewritten) = (original, rewritten);
+    // The runs' folders and count files are named in the summary; they differ by design.
+    for summary in [&mut original, &mut rewritten] {
+        for window in summary["run_windows"].as_array_mut().unwrap() {
+            let window = window.as_object_mut().unwrap();
+            assert!(window.remove("run").is_some() && window.remove("count_source").is_some());
+        }
+    }
+    let (original, rewritten) = (
+        original.as_object().unwrap(),
+        rewritten.as_object().unwrap(),
+    );
+    assert_eq!(original.len(), rewritten.len());
+    let mut numbers = 0;
+    for (key, value) in original {
+        assert_eq!(Some(value), rewritten.get(key), "`{key}` differs");
+        numbers += usize::from(value.is_f64());
+    }
+    assert!(numbers > 20, "only {numbers} numbers compared");
+    assert!(original["frames_used"].as_u64().unwrap() >= 5);
+    assert_eq!(original["stress_source"], "Contacts");
+}
+
+#[test]
+fn a_run_without_a_count_file_is_analysed_from_its_frames_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let files = rewrite_reference_run(dir.path());
+    let with_count = analyse(&files, &dir.path().join("out-count"));
+    assert_eq!(with_count["warnings"], serde_json::json!([]));
+    std::fs::remove_file(dir.path().join("my_run/count.txt")).unwrap();
+    let frames_only = analyse(&files, &dir.path().join("out-frames"));
+    let warnings = frames_only["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("no particle count file")),
+        "{warnings:?}"
+    );
+    assert_eq!(frames_only["run_windows"][0]["count_source"], "frames");
+    assert!(frames_only["frames_used"].as_u64().unwrap() >= 5);
+    let a = |s: &serde_json::Value| s["A_fitted"].as_f64().unwrap();
+    assert!((a(&frames_only) / a(&with_count) - 1.0).abs() < 0.1);
+}
