@@ -325,7 +325,7 @@ impl ByteLines {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{Rng, RngCore, SeedableRng};
+    use rand::{Rng, SeedableRng};
     use rand_pcg::Pcg64;
 
     fn lines(text: &'static [u8]) -> ByteLines {
