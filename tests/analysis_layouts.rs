@@ -2,7 +2,11 @@
 //! reference run (per-frame gzip files, the decks' column order) is rewritten as a user's own
 //! deck might leave it: all particle frames in one plain multi-frame file with the columns in
 //! reverse order, all contact frames in one gzip file with theirs rotated, under names that say
-//! nothing of their kind. Both layouts must give the same numbers, bit for bit.
+//! nothing of their kind. Both layouts must give the same numbers, bit for bit. Runs with less
+//! output are analysed with what they have and say what is missing: no count file (the steady
+//! window from the frames), no contact dumps (LAMMPS's per-atom stress, which must give the
+//! contacts' k), neither contacts nor per-atom stress (a warning that the stress is the
+//! streaming part alone).
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -20,11 +24,11 @@ fn gunzip(path: &Path) -> String {
 }
 
 /// `text` with the columns of every `ITEM: <section>` table put in the order `order` gives for
-/// the number of columns (new column j is old column order[j]).
+/// the number of columns (new column j is old column order[j]; columns left out are dropped).
 fn reorder_columns(text: &str, section: &str, order: impl Fn(usize) -> Vec<usize>) -> String {
     let prefix = format!("ITEM: {section} ");
     let mut out = String::with_capacity(text.len());
-    let mut perm: Option<Vec<usize>> = None;
+    let mut perm: Option<(usize, Vec<usize>)> = None;
     for line in text.lines() {
         let fields: Vec<&str> = if let Some(names) = line.strip_prefix(&prefix) {
             let names: Vec<&str> = names.split_whitespace().collect();
@@ -33,14 +37,14 @@ fn reorder_columns(text: &str, section: &str, order: impl Fn(usize) -> Vec<usize
             out.push_str(&prefix);
             out.push_str(&line.join(" "));
             out.push('\n');
-            perm = Some(p);
+            perm = Some((names.len(), p));
             continue;
         } else if line.starts_with("ITEM:") {
             perm = None;
             vec![line]
-        } else if let Some(p) = &perm {
+        } else if let Some((ncol, p)) = &perm {
             let f: Vec<&str> = line.split_whitespace().collect();
-            assert_eq!(f.len(), p.len(), "a data line of the reference run: {line}");
+            assert_eq!(f.len(), *ncol, "a data line of the reference run: {line}");
             p.iter().map(|&k| f[k]).collect()
         } else {
             vec![line]
@@ -156,4 +160,46 @@ fn a_run_without_a_count_file_is_analysed_from_its_frames_with_a_warning() {
     assert!(frames_only["frames_used"].as_u64().unwrap() >= 5);
     let a = |s: &serde_json::Value| s["A_fitted"].as_f64().unwrap();
     assert!((a(&frames_only) / a(&with_count) - 1.0).abs() < 0.1);
+}
+
+#[test]
+fn without_contacts_the_per_atom_stress_gives_the_same_k_and_without_either_the_analysis_warns() {
+    let dir = tempfile::tempdir().unwrap();
+    let [particles, contacts] = rewrite_reference_run(dir.path());
+    let per_atom = analyse(&[particles.clone()], &dir.path().join("out-per-atom"));
+    assert!(
+        per_atom["stress_source"]
+            .as_str()
+            .unwrap()
+            .contains("PerAtom")
+    );
+    assert_eq!(per_atom["warnings"], serde_json::json!([]));
+    // LAMMPS's own per-atom stress and the contact list give the same stress ratio: the two
+    // estimates differ by less than twice the larger standard error.
+    let with_contacts = analyse(
+        &[particles.clone(), contacts],
+        &dir.path().join("out-contacts"),
+    );
+    let k = |s: &serde_json::Value| (s["k_fitted"].as_f64().unwrap(), s["k_se"].as_f64().unwrap());
+    let ((k_atom, se_atom), (k_contacts, se_contacts)) = (k(&per_atom), k(&with_contacts));
+    assert!(
+        (k_atom - k_contacts).abs() < 2.0 * se_atom.max(se_contacts),
+        "k {k_atom} +- {se_atom} (per-atom stress) against {k_contacts} +- {se_contacts} (contacts)"
+    );
+    // The columns after reversal: c_sa[6..1] first, then omega, v, x, mass, radius, type, id.
+    let text = std::fs::read_to_string(&particles).unwrap();
+    let no_stress = reorder_columns(&text, "ATOMS", |n| (6..n).collect());
+    assert!(!no_stress.contains("c_sa"));
+    std::fs::write(&particles, no_stress).unwrap();
+    let streaming = analyse(&[particles], &dir.path().join("out-streaming"));
+    assert_eq!(streaming["stress_source"], "None");
+    let warnings = streaming["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("streaming part alone")),
+        "{warnings:?}"
+    );
+    // The kinematics do not depend on the stress.
+    assert_eq!(streaming["A_fitted"], per_atom["A_fitted"]);
 }

@@ -152,6 +152,16 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
     let mut warnings = Vec::new();
     let reader = DumpCustomReader::open_many(&paths(&files.particles))?.threads(opts.threads);
     let source = stress_source(files, reader.columns());
+    if source == StressSource::None {
+        warnings.push(
+            "no contact dumps (`dump local`) and no per-atom stress columns (`compute \
+             stress/atom` dumped as c_ID[1..6]): the stress is the streaming part alone \
+             (Eq. 23), without the contact part (Eq. 24) that carries nearly all of it in a \
+             dense flow, so k, the mu(I) fit, the exit stress and the theory comparisons do \
+             not describe this flow"
+                .to_string(),
+        );
+    }
     let mut analyzer = RunAnalyzer::new(
         scene,
         AnalysisOptions {

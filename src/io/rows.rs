@@ -279,10 +279,10 @@ fn field_len(s: &[u8]) -> usize {
 /// The block is cut at a newline into two parts that are parsed side by side, a column of
 /// each part in turn: where a field ends is known only once it is parsed, so a single walk
 /// through the fields is one long chain of dependent steps, which the processor can only
-/// follow one field at a time; independent parts give it several chains to run at once. The
-/// parts only ever succeed: at the first field or line that is not as expected, the block is
-/// parsed again one line after the other by [`parse_rows_in_order`], which finds and reports
-/// the first error as it is.
+/// follow one field at a time; independent parts give it two chains to run at once. The
+/// side-by-side walk has no messages: at the first field or line that is not as expected it
+/// gives up, and the block is parsed again one line after the other by
+/// [`parse_rows_in_order`], which finds and reports the first error.
 pub(crate) fn parse_rows(
     file: &Path,
     block: &Block,
@@ -376,7 +376,8 @@ fn parse_rows_side_by_side(block: &Block, kinds: &[Kind]) -> Option<Parsed> {
     let half = data.len() / 2;
     let cut = half + memchr::memchr(b'\n', &data[half..]).map_or(data.len() - half, |k| k + 1);
     let (mut a, mut b) = data.split_at(cut);
-    let mut out_a = empty_columns(kinds, rows / 2 + 1);
+    // Room for all rows in the first part's columns, which the second part's are appended to.
+    let mut out_a = empty_columns(kinds, rows);
     let mut out_b = empty_columns(kinds, rows / 2 + 1);
     let mut lines = 0;
     while !a.is_empty() && !b.is_empty() {
