@@ -166,7 +166,10 @@ fn a_run_without_a_count_file_is_analysed_from_its_frames_with_a_warning() {
 fn without_contacts_the_per_atom_stress_gives_the_same_k_and_without_either_the_analysis_warns() {
     let dir = tempfile::tempdir().unwrap();
     let [particles, contacts] = rewrite_reference_run(dir.path());
-    let per_atom = analyse(&[particles.clone()], &dir.path().join("out-per-atom"));
+    let per_atom = analyse(
+        std::slice::from_ref(&particles),
+        &dir.path().join("out-per-atom"),
+    );
     assert!(
         per_atom["stress_source"]
             .as_str()
