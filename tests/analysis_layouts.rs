@@ -206,3 +206,39 @@ fn without_contacts_the_per_atom_stress_gives_the_same_k_and_without_either_the_
     // The kinematics do not depend on the stress.
     assert_eq!(streaming["A_fitted"], per_atom["A_fitted"]);
 }
+
+#[test]
+fn frames_that_miss_the_steady_window_are_refused_with_both_time_ranges() {
+    let dir = tempfile::tempdir().unwrap();
+    for f in ["scene.toml", "count.txt"] {
+        std::fs::copy(Path::new(RUN).join(f), dir.path().join(f)).unwrap();
+    }
+    // The last flow frames, after the steady discharge, and the static ones.
+    let late: Vec<PathBuf> = reference_files("particles")
+        .into_iter()
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            name.starts_with("static") || name.as_str() >= "flow.0000240000"
+        })
+        .collect();
+    let mut copies = Vec::new();
+    for f in &late {
+        let to = dir.path().join(f.file_name().unwrap());
+        std::fs::copy(f, &to).unwrap();
+        copies.push(to);
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
+        .arg("--dumps")
+        .args(&copies)
+        .args(["--quiet", "--figures", "none", "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("the steady discharge is t = 0.206 .. 0.2325 s")
+            && err.contains(&format!("0 of the {} dumped frames", late.len())),
+        "{err}"
+    );
+}

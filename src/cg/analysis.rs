@@ -299,7 +299,21 @@ impl RunAnalyzer {
             rho_p: scene.particles.rho_p,
             shear_rate: ShearRate::Measured,
         };
-        let acc = self.profile.window(&steady_window)?;
+        let acc = match self.profile.window(&steady_window) {
+            Err(CgError::NoFrames) => {
+                let t = &own.t;
+                return Err(CgError::NoFramesInWindow {
+                    t_start: steady_window.t_start,
+                    t_end: steady_window.t_end,
+                    inside: t.iter().filter(|&&t| steady_window.contains(t)).count(),
+                    frames: t.len(),
+                    first: t.first().copied().unwrap_or(f64::NAN),
+                    last: t.last().copied().unwrap_or(f64::NAN),
+                }
+                .into());
+            }
+            acc => acc?,
+        };
         let frames_used = acc.frames();
         let mut profile = acc.fields(&derive)?;
         let block_fields = |blocks: Vec<&Accumulator<RadialBins>>, d: &DeriveOptions| {

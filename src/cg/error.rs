@@ -42,4 +42,24 @@ pub enum CgError {
     /// Nothing was accumulated.
     #[error("no frames were accumulated (none inside the window?)")]
     NoFrames,
+    /// The steady window holds no whole time block of the dumped frames.
+    #[error(
+        "the steady discharge is t = {t_start} .. {t_end} s (from the particle count), but \
+         {inside} of the {frames} dumped frames (t = {first} .. {last} s) lie inside it: dump \
+         frames during the steady discharge"
+    )]
+    NoFramesInWindow {
+        /// Start of the steady window (s).
+        t_start: f64,
+        /// End of the steady window (s).
+        t_end: f64,
+        /// Frames inside the window (too few for one time block).
+        inside: usize,
+        /// Frames dumped.
+        frames: usize,
+        /// Time of the first frame (s).
+        first: f64,
+        /// Time of the last frame (s).
+        last: f64,
+    },
 }
