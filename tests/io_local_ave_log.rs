@@ -3,7 +3,7 @@
 use hopper_fit::frame::{Contact, ContactFrame, SimBox};
 use hopper_fit::io::{
     AveFile, ContactColumns, DumpLocalReader, DumpLocalWriter, FileKind, detect_kind, read_ave,
-    read_log,
+    read_log, read_log_settings,
 };
 
 const LOCAL: &str = "ITEM: TIMESTEP\n500\nITEM: NUMBER OF ENTRIES\n2\nITEM: BOX BOUNDS ff pp ff\n\
@@ -187,4 +187,23 @@ fn log_thermo_runs_warnings_and_cut_off() {
             .to_string()
             .contains("log.lammps:2: expected a thermo table")
     );
+}
+
+#[test]
+fn log_settings_are_the_echoed_commands_with_their_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("log.lammps");
+    std::fs::write(
+        &p,
+        "LAMMPS (22 Jul 2025)\nvariable dt string 1e-6\nunits ${u}\nunits cgs\n\
+         timestep ${dt}\ntimestep 1e-6\nrun 10\nStep Atoms\n0 5\ntimestep 5e-7 # later\n",
+    )
+    .unwrap();
+    let s = read_log_settings(&p).unwrap();
+    let units = s.units.unwrap();
+    assert_eq!((units.value.as_str(), units.line), ("cgs", 4));
+    let dt = s.timestep.unwrap();
+    assert_eq!((dt.value, dt.line), (5e-7, 10));
+    std::fs::write(&p, "LAMMPS (22 Jul 2025)\n").unwrap();
+    assert_eq!(read_log_settings(&p).unwrap(), Default::default());
 }

@@ -22,11 +22,15 @@ pub struct RunFiles {
     pub count: Option<PathBuf>,
     /// `scene.toml` next to the dumps, if `hopper-fit deck` or `simulate` wrote one.
     pub scene: Option<PathBuf>,
+    /// The run's `log.lammps` (or a log among the inputs), whose `units` and `timestep` are
+    /// checked against the scene.
+    pub log: Option<PathBuf>,
 }
 
 /// Expands patterns (the shell usually has), tells each file's kind from its first lines and
-/// groups them by folder. A folder's `count.txt` (or any `fix ave/time` file among the inputs)
-/// and `scene.toml` are picked up even when not named. Logs and other kinds are ignored.
+/// groups them by folder. A folder's `count.txt` (or any `fix ave/time` file among the inputs),
+/// `log.lammps` (or any log among them) and `scene.toml` are picked up even when not named.
+/// Other kinds are ignored.
 pub fn discover(inputs: &[String]) -> Result<Vec<RunFiles>> {
     let mut files = Vec::new();
     for pattern in inputs {
@@ -72,6 +76,7 @@ pub fn discover(inputs: &[String]) -> Result<Vec<RunFiles>> {
             Some(FileKind::DumpCustom) => run.particles.push(path),
             Some(FileKind::DumpLocal) => run.contacts.push(path),
             Some(FileKind::AveTime) => run.count = Some(path),
+            Some(FileKind::Log) => run.log = Some(path),
             _ => {}
         }
     }
@@ -94,6 +99,12 @@ pub fn discover(inputs: &[String]) -> Result<Vec<RunFiles>> {
         let scene = run.dir.join("scene.toml");
         if scene.is_file() {
             run.scene = Some(scene);
+        }
+        if run.log.is_none() {
+            let candidate = run.dir.join("log.lammps");
+            if candidate.is_file() && detect_kind(&candidate).ok() == Some(FileKind::Log) {
+                run.log = Some(candidate);
+            }
         }
     }
     Ok(out)

@@ -1,7 +1,7 @@
 //! One run through the coarse-graining: find its steady-flow and static windows from the
 //! particle count, then stream its frames once more and accumulate those in the windows.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -10,7 +10,10 @@ use super::discover::RunFiles;
 use crate::cg::flow::{CountSeries, MassFlowRate, SteadyWindow};
 use crate::cg::{AnalysisOptions, CgFields, RunAnalysis, RunAnalyzer, StressSource};
 use crate::frame::ContactFrame;
-use crate::io::{AveFile, ContactColumns, DumpCustomReader, DumpLocalReader, ReadError, read_ave};
+use crate::io::{
+    AveFile, ContactColumns, DumpCustomReader, DumpLocalReader, ReadError, read_ave,
+    read_log_settings,
+};
 use crate::scene::HopperScene;
 
 /// How a run is read.
@@ -71,6 +74,39 @@ fn stress_source(files: &RunFiles, columns: &[String]) -> StressSource {
         }
     }
     StressSource::None
+}
+
+/// Refuses a run whose log says it ran in other units or with another time step than the
+/// scene's: its frames would be binned in the wrong length unit, or the times computed from
+/// the timesteps (and so mdot) scaled by the ratio of the time steps, without any error.
+fn check_log(log: &Path, scene: &HopperScene) -> Result<()> {
+    let settings = read_log_settings(log)?;
+    if let Some(units) = settings.units.filter(|u| u.value != "cgs") {
+        bail!(
+            "{}:{}: the run uses `units {}`; the analysis reads lengths in cm, masses in g and \
+             times in s (`units cgs`, the units of the scenes and the decks)",
+            log.display(),
+            units.line,
+            units.value
+        );
+    }
+    if let Some(dt) = settings.timestep {
+        let same = (dt.value / scene.dt - 1.0).abs() <= 1e-6;
+        if !same {
+            bail!(
+                "{}:{}: the run's timestep is {} s but the scene's dt is {} s: the frames' times \
+                 and the mass flow rate would be off by a factor {:.4}; give the scene the \
+                 run's time step (--dt {}) or use the run's own scene.toml",
+                log.display(),
+                dt.line,
+                dt.value,
+                scene.dt,
+                scene.dt / dt.value,
+                dt.value
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The contact columns of a `dump local` file: the decks' `c_cp`/`c_cf` layout or the native
@@ -149,6 +185,9 @@ fn paths(p: &[PathBuf]) -> Vec<String> {
 /// count file when there is one, else from the frames, and averages the blocks inside them.
 /// A truncated last frame is reported as a warning; the frames before it are used.
 pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> Result<RunResult> {
+    if let Some(log) = &files.log {
+        check_log(log, scene)?;
+    }
     let mut warnings = Vec::new();
     let reader = DumpCustomReader::open_many(&paths(&files.particles))?.threads(opts.threads);
     let source = stress_source(files, reader.columns());

@@ -43,6 +43,40 @@ pub enum ShearRateChoice {
     FittedA,
 }
 
+/// Refuses a frame whose grains are not the scene's size: a dump of another scene, or one in
+/// other units (LAMMPS `units si` writes metres and kilograms), would otherwise be binned as if
+/// in cm and give wrong profiles without any error. Compares the mean radius with d_p / 2 (or,
+/// without radii, the mean mass with the scene's), allowing a factor 1.5 either way.
+fn check_grain_size(particles: &ParticleFrame, scene: &HopperScene) -> Result<(), AnalysisError> {
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let p = &scene.particles;
+    // (what, found, expected, unit, size ratio): mass goes as the cube of the size.
+    let (what, got, want, unit, size_ratio) = match (&particles.radius, &particles.mass) {
+        (Some(r), _) if !r.is_empty() => {
+            let (got, want) = (mean(r), p.d_p / 2.0);
+            ("radius", got, want, "cm", got / want)
+        }
+        (_, Some(m)) if !m.is_empty() => {
+            let (got, want) = (mean(m), p.mean_mass());
+            ("mass", got, want, "g", (got / want).cbrt())
+        }
+        _ => return Ok(()),
+    };
+    if size_ratio.is_finite() && (1.0 / 1.5..=1.5).contains(&size_ratio) {
+        return Ok(());
+    }
+    Err(FitError::Invalid {
+        what: "run analysis",
+        detail: format!(
+            "frame at timestep {}: the grains' mean {what} is {got:.4e} {unit} but the scene's \
+             is {want:.4e} {unit}: the dumps are not of this scene, or not in CGS units (cm, g, \
+             s; LAMMPS `units si` writes metres and kilograms)",
+            particles.timestep
+        ),
+    }
+    .into())
+}
+
 /// Options of a run analysis.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct AnalysisOptions {
@@ -215,6 +249,9 @@ impl RunAnalyzer {
         self.series
             .push_frame(particles, self.scene.dt, mean_grain_mass(&self.scene));
         let t = self.series.t[before];
+        if before == 0 {
+            check_grain_size(particles, &self.scene)?;
+        }
         if before > 0 && t <= self.series.t[before - 1] {
             return Err(FitError::Invalid {
                 what: "run analysis",

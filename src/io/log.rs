@@ -4,6 +4,9 @@
 //! `Per MPI rank memory allocation`) and ends at `Loop time of ...`. A log may hold several
 //! runs. Lines inside a table that are not rows of it (`WARNING: ...` and other messages) are
 //! skipped and counted; a log cut off mid-run gives that run with `complete == false`.
+//!
+//! [`read_log_settings`] reads the `units` and `timestep` commands the log echoes, which the
+//! analysis checks against its scene.
 
 use std::path::Path;
 
@@ -100,4 +103,52 @@ pub fn read_log(path: impl AsRef<Path>) -> Result<Vec<ThermoRun>, ReadError> {
         ));
     }
     Ok(runs)
+}
+
+/// A run setting as the log echoes its command, with the line it is on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogSetting<T> {
+    /// The value.
+    pub value: T,
+    /// Line of the command in the log (1-based).
+    pub line: u64,
+}
+
+/// The settings of a run that the analysis depends on, from the input commands the log echoes.
+/// LAMMPS echoes a command with variables twice, as written (`timestep ${dt}`) and with the
+/// values put in; the second is the one taken. When a setting is given more than once, the last
+/// one is kept.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LogSettings {
+    /// The `units` style (`cgs`, `si`, `lj`, ...).
+    pub units: Option<LogSetting<String>>,
+    /// The `timestep`, in the time unit of `units` (s for `cgs` and `si`).
+    pub timestep: Option<LogSetting<f64>>,
+}
+
+/// Reads the `units` and `timestep` commands of a log (plain or gzip).
+pub fn read_log_settings(path: impl AsRef<Path>) -> Result<LogSettings, ReadError> {
+    let mut lines = ByteLines::open(path.as_ref())?;
+    let mut settings = LogSettings::default();
+    while let Some((line, text)) = lines.next_line()? {
+        let mut toks = text.split_whitespace();
+        let (Some(command), Some(value)) = (toks.next(), toks.next()) else {
+            continue;
+        };
+        match command {
+            "units" if !value.starts_with('$') => {
+                settings.units = Some(LogSetting {
+                    value: value.to_string(),
+                    line,
+                });
+            }
+            "timestep" => {
+                if let Ok(value) = value.parse::<f64>() {
+                    settings.timestep = Some(LogSetting { value, line });
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(settings)
 }

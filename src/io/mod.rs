@@ -25,6 +25,6 @@ pub use dump_custom::DumpCustomReader;
 pub use dump_local::{ContactColumns, DumpLocalReader, LocalFrame};
 pub use error::{ReadError, WriteError};
 pub use kind::{FileKind, detect_kind};
-pub use log::{ThermoRun, read_log};
+pub use log::{LogSetting, LogSettings, ThermoRun, read_log, read_log_settings};
 pub use write_custom::DumpCustomWriter;
 pub use write_local::DumpLocalWriter;

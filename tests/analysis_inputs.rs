@@ -1,12 +1,14 @@
-//! The analysis does not depend on how a run's output is laid out. The committed LAMMPS
-//! reference run (per-frame gzip files, the decks' column order) is rewritten as a user's own
-//! deck might leave it: all particle frames in one plain multi-frame file with the columns in
-//! reverse order, all contact frames in one gzip file with theirs rotated, under names that say
-//! nothing of their kind. Both layouts must give the same numbers, bit for bit. Runs with less
-//! output are analysed with what they have and say what is missing: no count file (the steady
-//! window from the frames), no contact dumps (LAMMPS's per-atom stress, which must give the
-//! contacts' k), neither contacts nor per-atom stress (a warning that the stress is the
-//! streaming part alone).
+//! What `hopper-fit --dumps` makes of runs laid out or set up otherwise than the decks'. The
+//! committed LAMMPS reference run (per-frame gzip files, the decks' column order) is rewritten
+//! as a user's own deck might leave it: all particle frames in one plain multi-frame file with
+//! the columns in reverse order, all contact frames in one gzip file with theirs rotated, under
+//! names that say nothing of their kind; both layouts must give the same numbers, bit for bit.
+//! Runs with less output are analysed with what they have and say what is missing: no count
+//! file (the steady window from the frames), no contact dumps (LAMMPS's per-atom stress, which
+//! must give the contacts' k), neither contacts nor per-atom stress (a warning that the stress
+//! is the streaming part alone). Runs the analysis cannot read right are refused with the
+//! reason: frames that miss the steady window, dumps in SI units, a log whose units or time
+//! step differ from the scene's.
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
@@ -239,6 +241,100 @@ fn frames_that_miss_the_steady_window_are_refused_with_both_time_ranges() {
     assert!(
         err.contains("the steady discharge is t = 0.206 .. 0.2325 s")
             && err.contains(&format!("0 of the {} dumped frames", late.len())),
+        "{err}"
+    );
+}
+
+#[test]
+fn dumps_in_si_units_are_refused_by_the_grain_size() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        Path::new(RUN).join("scene.toml"),
+        dir.path().join("scene.toml"),
+    )
+    .unwrap();
+    // The reference frames as `units si` would write them: metres and kilograms.
+    let path = dir.path().join("si.dump");
+    let mut w = hopper_fit::io::DumpCustomWriter::create(&path).unwrap();
+    for f in
+        hopper_fit::io::DumpCustomReader::open_many(&[format!("{RUN}/dumps/flow.*.particles.gz")])
+            .unwrap()
+            .take(3)
+    {
+        let mut f = f.unwrap();
+        f.pos.iter_mut().flatten().for_each(|x| *x *= 0.01);
+        f.radius.iter_mut().flatten().for_each(|r| *r *= 0.01);
+        f.mass.iter_mut().flatten().for_each(|m| *m *= 0.001);
+        w.write_frame(&f).unwrap();
+    }
+    w.finish().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
+        .arg("--dumps")
+        .arg(&path)
+        .args(["--quiet", "--figures", "none", "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("the grains' mean radius is") && err.contains("not in CGS units"),
+        "{err}"
+    );
+}
+
+/// Runs `hopper-fit --dumps` with `args` and returns its stderr; the run must fail.
+fn refused(args: &[&std::ffi::OsStr]) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
+        .arg("--dumps")
+        .args(args)
+        .args(["--quiet", "--figures", "none", "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn a_log_with_other_units_or_another_time_step_than_the_scene_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = std::fs::read_to_string(Path::new(RUN).join("log.lammps")).unwrap();
+    assert!(log.contains("\nunits           cgs\n"));
+    std::fs::write(
+        dir.path().join("log.lammps"),
+        log.replace("\nunits           cgs\n", "\nunits           si\n"),
+    )
+    .unwrap();
+    std::fs::copy(
+        Path::new(RUN).join("scene.toml"),
+        dir.path().join("scene.toml"),
+    )
+    .unwrap();
+    let frame = &reference_files("particles")[0];
+    let copy = dir.path().join(frame.file_name().unwrap());
+    std::fs::copy(frame, &copy).unwrap();
+    let err = refused(&[copy.as_os_str()]);
+    assert!(
+        err.contains("log.lammps:") && err.contains("the run uses `units si`"),
+        "{err}"
+    );
+
+    // The committed run's own log (dt = 1e-6 s) against a scene told dt = 2e-6 s.
+    let scene = Path::new(RUN).join("scene.toml");
+    let mut args: Vec<&std::ffi::OsStr> = Vec::new();
+    let particles = reference_files("particles");
+    args.extend(particles.iter().map(|p| p.as_os_str()));
+    args.extend([
+        "--scene".as_ref(),
+        scene.as_os_str(),
+        "--dt".as_ref(),
+        "2e-6".as_ref(),
+    ]);
+    let err = refused(&args);
+    assert!(
+        err.contains("the run's timestep is 0.000001 s but the scene's dt is 0.000002 s"),
         "{err}"
     );
 }
