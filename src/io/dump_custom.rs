@@ -330,8 +330,9 @@ impl DumpCustomReader {
     }
 
     /// Number of parsing threads: 1 (the default) parses in the calling thread; 0 means one per
-    /// available core. With more than one, a splitter thread feeds worker threads and frames
-    /// still come out in order. Takes effect if set before the first frame is read.
+    /// available core. With more than one, the threads take turns at splitting off the next frame
+    /// and each parses the one it took; frames still come out in order. Takes effect if set
+    /// before the first frame is read.
     pub fn threads(mut self, threads: usize) -> Self {
         self.threads = if threads == 0 {
             std::thread::available_parallelism().map_or(1, usize::from)
