@@ -110,9 +110,10 @@ fn base_name(scene: &HopperScene) -> &str {
 }
 
 /// The Table II row a scene can be compared with: the catalogued system of its name, if the
-/// scene is that system at its scale (seed and time step aside: the time step is numerics, and
-/// `bench settings` measured t_col/15 inside the statistical error). Returns the row or the
-/// reason there is none.
+/// scene is that system at its scale (seed, time step and thickness aside: the time step is
+/// numerics, and `bench settings` measured t_col/15 inside the statistical error; with the box
+/// periodic in y, A and k are per unit thickness, and mdot is compared at the run's thickness,
+/// Eq. 10). Returns the row or the reason there is none.
 pub fn paper_row(scene: &HopperScene) -> Result<std::result::Result<TableTwoRow, String>> {
     let base = base_name(scene);
     let catalogued = match system(base) {
@@ -125,6 +126,7 @@ pub fn paper_row(scene: &HopperScene) -> Result<std::result::Result<TableTwoRow,
     let mut want = catalogued.at_scale(scene.scale);
     want.seed = scene.seed;
     want.dt = scene.dt;
+    want.geometry.l_y = scene.geometry.l_y;
     if want != *scene {
         return Ok(Err(format!(
             "scene `{}` differs from Table I's {base} at {} scale",
@@ -150,23 +152,36 @@ fn a_savage_se(s: &SystemResult) -> Option<f64> {
     Some(0.5 * (a(k + se)? - a(k - se)?).abs())
 }
 
-/// The time step against Table I's, when it differs (e.g. `dt 3.33e-6 s = t_col/15; Table I
-/// 1e-6 s = t_col/50`).
+/// The time step and the thickness against Table I's at the run's scale, when they differ
+/// (e.g. `dt 3.333e-6 s = t_col/15 (Table I: 1.000e-6 s = t_col/50)`), joined by `; `.
 fn numerics_note(scene: &HopperScene) -> String {
     let Ok(catalogued) = system(base_name(scene)) else {
         return String::new();
     };
-    if (scene.dt - catalogued.dt).abs() <= 1e-12 * catalogued.dt {
-        return String::new();
+    let mut notes = Vec::new();
+    if (scene.dt - catalogued.dt).abs() > 1e-12 * catalogued.dt {
+        let t_col = scene.collision_time();
+        notes.push(format!(
+            "dt {:.3e} s = t_col/{:.0} (Table I: {:.3e} s = t_col/{:.0})",
+            scene.dt,
+            t_col / scene.dt,
+            catalogued.dt,
+            t_col / catalogued.dt
+        ));
     }
-    let t_col = scene.collision_time();
-    format!(
-        "dt {:.3e} s = t_col/{:.0} (Table I: {:.3e} s = t_col/{:.0})",
-        scene.dt,
-        t_col / scene.dt,
-        catalogued.dt,
-        t_col / catalogued.dt
-    )
+    let at_scale = catalogued.at_scale(scene.scale);
+    let (l_y, want) = (scene.geometry.l_y, at_scale.geometry.l_y);
+    if (l_y - want).abs() > 1e-9 * want {
+        let d_p = scene.particles.d_p;
+        notes.push(format!(
+            "L_y {l_y} cm = {:.3} d_p (Table I at {} scale: {want} cm = {:.3} d_p; mdot \
+             compared at the run's thickness, Eq. 10)",
+            l_y / d_p,
+            scene.scale.name(),
+            want / d_p
+        ));
+    }
+    notes.join("; ")
 }
 
 /// Thickness of the run over that of its Table I system (1 when it is not one): the paper's
@@ -492,6 +507,17 @@ mod tests {
             numerics_note(&coarse)
         );
         assert!(numerics_note(&ci).is_empty());
+        // So is the thickness (A and k are per unit thickness, mdot is scaled by Eq. 10).
+        let mut thin = system("S2").unwrap();
+        thin.geometry.l_y = 0.5;
+        assert_eq!(paper_row(&thin).unwrap().unwrap().system, "S2");
+        assert!((thickness_ratio(&thin) - 0.5).abs() < 1e-12);
+        let note = numerics_note(&thin);
+        assert!(
+            note.contains("L_y 0.5 cm = 5.000 d_p") && note.contains("10.000 d_p"),
+            "{note}"
+        );
+        assert!(numerics_note(&system("S2").unwrap()).is_empty());
         let mut changed = ci.clone();
         changed.geometry.d0 = 0.9;
         assert!(
