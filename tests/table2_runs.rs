@@ -198,3 +198,32 @@ fn table2_reads_several_folders_and_saved_analyses_as_one_study() {
     // Its k is Table II's within 5 % (2.216 against 2.28 when committed).
     assert!(num(&s2["k_fitted"]["rel_diff"]).abs() < 0.05);
 }
+
+/// The committed full-height study (`reference_data/native/full-ly5`, L_y = 5 d_p): every
+/// system is compared with its Table II row, the thinner box named in the note, and A is within
+/// 5 % of the paper's for every system (the README's claim).
+#[test]
+fn table2_compares_the_full_height_study_at_half_thickness() {
+    let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/native/full-ly5");
+    let o = hopper_fit(&["table2", "--runs", study.to_str().unwrap(), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    assert!(rows.len() >= 7, "{} systems", rows.len());
+    for r in rows {
+        assert_eq!(r["paper_system"], r["system"], "{r}");
+        assert!(
+            r["numerics_note"].as_str().unwrap().contains("5.000 d_p"),
+            "{r}"
+        );
+    }
+    for r in rows {
+        let d = num(&r["A_fitted"]["rel_diff"]);
+        assert!(
+            d.abs() < 0.05,
+            "{}: A {:+.1} % from Table II",
+            r["system"],
+            100.0 * d
+        );
+    }
+}
