@@ -205,8 +205,60 @@ fn without_contacts_the_per_atom_stress_gives_the_same_k_and_without_either_the_
             .any(|w| w.as_str().unwrap().contains("streaming part alone")),
         "{warnings:?}"
     );
-    // The kinematics do not depend on the stress.
+    // The kinematics do not depend on the stress; what needs the contact stress is not
+    // fitted from the streaming part, and the summary says why.
     assert_eq!(streaming["A_fitted"], per_atom["A_fitted"]);
+    assert_eq!(streaming["mdot_g_per_s"], per_atom["mdot_g_per_s"]);
+    for key in [
+        "k_fitted",
+        "A_savage",
+        "exit_stress_fraction",
+        "mu_s",
+        "phi0",
+    ] {
+        assert!(per_atom[key].is_f64(), "`{key}` with per-atom stress");
+        assert!(streaming[key].is_null(), "`{key}` = {}", streaming[key]);
+    }
+    let errors = streaming["errors"].as_array().unwrap();
+    assert!(
+        errors
+            .iter()
+            .any(|e| e.as_str().unwrap().contains("no contact stress")),
+        "{errors:?}"
+    );
+}
+
+#[test]
+fn runs_with_and_without_contact_stress_are_not_averaged() {
+    let dir = tempfile::tempdir().unwrap();
+    let [particles, contacts] = rewrite_reference_run(dir.path());
+    // A second run of the same system: the same frames without stress columns or contacts.
+    let bare = dir.path().join("bare_run");
+    std::fs::create_dir(&bare).unwrap();
+    std::fs::copy(
+        dir.path().join("my_run/scene.toml"),
+        bare.join("scene.toml"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(&particles).unwrap();
+    std::fs::write(
+        bare.join("trajectory.lammpstrj"),
+        reorder_columns(&text, "ATOMS", |n| (6..n).collect()),
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
+        .arg("--dumps")
+        .args([particles, contacts, bare.join("trajectory.lammpstrj")])
+        .args(["--quiet", "--figures", "none", "--out"])
+        .arg(dir.path().join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "averaged: {stderr}");
+    assert!(
+        stderr.contains("bare_run") && stderr.contains("no contact stress"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -337,4 +389,93 @@ fn a_log_with_other_units_or_another_time_step_than_the_scene_is_refused() {
         err.contains("the run's timestep is 0.000001 s but the scene's dt is 0.000002 s"),
         "{err}"
     );
+}
+
+/// One frame's text cut into its header lines and data rows (`ITEM: <section>` ends the header).
+fn header_and_rows<'a>(frame: &'a str, section: &str) -> (Vec<&'a str>, Vec<&'a str>) {
+    let lines: Vec<&str> = frame.lines().collect();
+    let end = lines
+        .iter()
+        .position(|l| l.starts_with(&format!("ITEM: {section}")))
+        .expect("a column line")
+        + 1;
+    (lines[..end].to_vec(), lines[end..].to_vec())
+}
+
+/// The frame with `rows` and the count line set to their number.
+fn frame_text(header: &[&str], rows: &[&str]) -> String {
+    let mut out = String::new();
+    for (k, line) in header.iter().enumerate() {
+        let after_count = k > 0 && header[k - 1].starts_with("ITEM: NUMBER OF");
+        out.push_str(&if after_count {
+            rows.len().to_string()
+        } else {
+            line.to_string()
+        });
+        out.push('\n');
+    }
+    for row in rows {
+        out.push_str(row);
+        out.push('\n');
+    }
+    out
+}
+
+#[test]
+fn a_run_written_one_file_per_processor_gives_the_same_fits_as_one_file_per_frame() {
+    // As a 2-rank LAMMPS run writes it with `dump.*.%`: per-atom files each with a header and
+    // that rank's count; contact files with the header in rank 0's file only (rank 1's holds
+    // bare rows, as LAMMPS writes it) and, for one snapshot, an empty file of a rank without
+    // contacts.
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("ranks");
+    std::fs::create_dir(&run).unwrap();
+    for f in ["scene.toml", "count.txt"] {
+        std::fs::copy(Path::new(RUN).join(f), run.join(f)).unwrap();
+    }
+    for (kind, section) in [("particles", "ATOMS"), ("contacts", "ENTRIES")] {
+        for (k, f) in reference_files(kind).iter().enumerate() {
+            let text = gunzip(f);
+            let (header, rows) = header_and_rows(&text, section);
+            let half = rows.len() / 2;
+            let name = |rank: usize| run.join(format!("{kind}.{k:03}.{rank}"));
+            std::fs::write(name(0), frame_text(&header, &rows[..half])).unwrap();
+            let rank1 = if kind == "contacts" {
+                rows[half..].iter().map(|r| format!("{r}\n")).collect()
+            } else {
+                frame_text(&header, &rows[half..])
+            };
+            std::fs::write(name(1), rank1).unwrap();
+            if kind == "contacts" && k == 3 {
+                std::fs::write(name(2), "").unwrap();
+            }
+        }
+    }
+    let files: Vec<PathBuf> = std::fs::read_dir(&run)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    let per_rank = analyse(&files, &dir.path().join("out-ranks"));
+    let one_file = analyse(
+        &[reference_files("particles"), reference_files("contacts")].concat(),
+        &dir.path().join("out-original"),
+    );
+    assert_eq!(per_rank["stress_source"], "Contacts");
+    assert_eq!(per_rank["warnings"], serde_json::json!([]));
+    for key in [
+        "A_fitted",
+        "k_fitted",
+        "k_se",
+        "mdot_g_per_s",
+        "exit_stress_fraction",
+        "mu_s",
+        "a",
+        "phi0",
+        "c",
+        "frames_used",
+        "static_frames_used",
+    ] {
+        assert!(!one_file[key].is_null(), "`{key}`");
+        assert_eq!(per_rank[key], one_file[key], "`{key}` differs");
+    }
 }

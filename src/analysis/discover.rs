@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 
-use crate::io::{FileKind, detect_kind};
+use crate::io::{FileKind, detect_kind, is_dump_local_part, is_empty_file};
 use crate::scene::HopperScene;
 
 /// The files of one run (one seed of one system).
@@ -28,9 +28,10 @@ pub struct RunFiles {
 }
 
 /// Expands patterns (the shell usually has), tells each file's kind from its first lines and
-/// groups them by folder. A folder's `count.txt` (or any `fix ave/time` file among the inputs),
-/// `log.lammps` (or any log among them) and `scene.toml` are picked up even when not named.
-/// Other kinds are ignored.
+/// groups them by folder. Files of rows without a header count as `dump local` (the parts of
+/// ranks other than 0 in a dump written one file per processor); empty files are left out. A
+/// folder's `count.txt` (or any `fix ave/time` file among the inputs), `log.lammps` (or any
+/// log among them) and `scene.toml` are picked up even when not named. Other kinds are ignored.
 pub fn discover(inputs: &[String]) -> Result<Vec<RunFiles>> {
     let mut files = Vec::new();
     for pattern in inputs {
@@ -62,10 +63,18 @@ pub fn discover(inputs: &[String]) -> Result<Vec<RunFiles>> {
     let mut runs: BTreeMap<PathBuf, RunFiles> = BTreeMap::new();
     for path in files {
         let dir = run_dir(&path);
+        // An empty file holds no frames (LAMMPS writes one for a processor without contacts
+        // when the dump's name has `%`); leaving it out loses nothing.
+        if is_empty_file(&path).context("reading an input file")? {
+            continue;
+        }
         let kind = match detect_kind(&path) {
             Ok(k) => Some(k),
             // A scene file or anything unreadable as LAMMPS output is not a dump.
             Err(_) if path.extension().is_some_and(|e| e == "toml") => None,
+            // Rows without a header: a rank's part of a `dump local` snapshot written one
+            // file per processor; the contact reader pairs it with rank 0's file.
+            Err(_) if is_dump_local_part(&path).unwrap_or(false) => Some(FileKind::DumpLocal),
             Err(e) => return Err(e).context("telling the kind of an input file"),
         };
         let run = runs.entry(dir.clone()).or_insert_with(|| RunFiles {

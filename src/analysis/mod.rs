@@ -13,12 +13,12 @@ pub mod run;
 pub mod saved;
 pub mod study;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
 use crate::cg::{
-    CgError, CgFields, DeriveOptions, Layout, RunAverage, ShearRate, average_blocks, average_runs,
-    rheology_fits,
+    CgError, CgFields, DeriveOptions, Layout, RunAverage, ShearRate, StressSource, average_blocks,
+    average_runs, rheology_fits,
 };
 use crate::fit::{
     CentralRegion, I_MIN, exit_stress_fraction, fit_stress_ratio, fit_velocity_constant,
@@ -282,6 +282,24 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
                 .map(|w| format!("{}: {w}", r.dir.display())),
         );
     }
+    // Without the contact part (Eq. 24) the stress is the streaming part alone, a small
+    // fraction of it in a dense flow: runs with and without it cannot be averaged, and k,
+    // the exit stress and the rheology from it alone would describe another flow.
+    let contact_stress = runs.iter().all(|r| r.stress_source != StressSource::None);
+    if !contact_stress && runs.iter().any(|r| r.stress_source != StressSource::None) {
+        let without: Vec<String> = runs
+            .iter()
+            .filter(|r| r.stress_source == StressSource::None)
+            .map(|r| r.dir.display().to_string())
+            .collect();
+        bail!(
+            "{}: no contact stress (no `dump local` contacts, no per-atom stress columns), \
+             while the other runs of {} have it: their profiles cannot be averaged; give \
+             these runs their contact dumps or analyse them apart",
+            without.join(", "),
+            scene.name
+        );
+    }
     s.stress_source = runs
         .first()
         .map(|r| format!("{:?}", r.stress_source))
@@ -353,121 +371,10 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
         flow.derive(Layout::Radial, &derive);
         let avg = flow.combine()?;
         s.profile_se_source = avg.se_source.to_string();
-        let m = &avg.mean;
-        match fit_stress_ratio(&m.r, &m.stress_ratio, region) {
-            Ok(k) => {
-                s.k_fitted = Some(k.k);
-                s.k_se = Some(k.k_se);
-                s.k_flat = Some(k.flat);
-            }
-            Err(e) => s.errors.push(e.to_string()),
-        }
-        match exit_stress_fraction(&m.r, &m.sigma_rr, Some(&avg.se.sigma_rr), r1) {
-            Ok(x) => {
-                s.exit_stress_fraction = Some(x.fraction);
-                s.exit_stress_fraction_se = Some(x.fraction_se);
-            }
-            Err(e) => s.errors.push(e.to_string()),
-        }
-        let (friction, solid_fraction) = rheology_fits(m, region);
-        match friction {
-            Some(f) => {
-                s.mu_s = Some(f.mu_s);
-                s.mu_s_se = Some(f.mu_s_se);
-                s.a = Some(f.a);
-                s.a_se = Some(f.a_se);
-            }
-            None => s.errors.push(format!(
-                "fit of mu = mu_s + a I (Eq. 26): fewer than 3 bins with I > {I_MIN} below the surface layer, or a degenerate fit"
-            )),
-        }
-        match solid_fraction {
-            Some(f) => {
-                s.phi0 = Some(f.phi0);
-                s.phi0_se = Some(f.phi0_se);
-                s.c = Some(f.c);
-                s.c_se = Some(f.c_se);
-            }
-            None => s.errors.push(format!(
-                "fit of phi = phi0 - c I (Eq. 27): fewer than 3 bins with I > {I_MIN} below the surface layer, or a degenerate fit"
-            )),
-        }
-        let central: Vec<usize> = (0..m.len()).filter(|&b| region.contains(m.r[b])).collect();
-        let rho_mean = {
-            let v: Vec<f64> = central
-                .iter()
-                .map(|&b| m.rho[b])
-                .filter(|x| x.is_finite())
-                .collect();
-            v.iter().sum::<f64>() / v.len().max(1) as f64
-        };
-        if let Some(k) = s.k_fitted {
-            match SavageModel::new(k, scene.savage_exit_radius(), r2, rho_mean, scene.g) {
-                Ok(sav) => s.a_savage = Some(sav.velocity_constant()),
-                Err(e) => s.errors.push(format!("Savage model: {e}")),
-            }
-        }
-        // Theory against data at the profile's radii inside [r1, r2].
-        let radii: Vec<f64> =
-            m.r.iter()
-                .copied()
-                .filter(|&r| r >= r1 && r <= r2)
-                .collect();
-        if let (Some(a_fit), Some(mu_s), Some(a), Some(phi0), Some(c)) =
-            (s.a_fitted, s.mu_s, s.a, s.phi0, s.c)
-        {
-            let model = LinearFriction::new(mu_s, a)
-                .and_then(|law| {
-                    let sf = SolidFraction::new(phi0, c.max(0.0), PHI_MIN_DEFAULT.min(phi0))?;
-                    MuIModel::new(MuILaw::Linear(law), sf, rho_p, d_p, scene.g, a_fit, r1, r2)
-                })
-                .and_then(|model| model.solve(&radii, &OdeOptions::default()));
-            match model {
-                Ok(sol) => {
-                    let savage = s.k_fitted.and_then(|k| {
-                        SavageModel::new(k, scene.savage_exit_radius(), r2, rho_mean, scene.g).ok()
-                    });
-                    for p in &sol.points {
-                        let sav = savage
-                            .and_then(|m| m.sigma_rr(p.r.max(m.r1)).ok())
-                            .unwrap_or(f64::NAN);
-                        theory.push([p.r, p.sigma_rr, p.phi, p.k_d, sav]);
-                    }
-                }
-                Err(e) => s.errors.push(format!("mu-I model (Eq. 18): {e}")),
-            }
-        }
-        if !theory.is_empty() {
-            let data_at = |col: &Vec<f64>| -> Vec<f64> {
-                theory
-                    .iter()
-                    .map(|t| {
-                        m.r.iter()
-                            .position(|&r| r == t[0])
-                            .map_or(f64::NAN, |b| col[b])
-                    })
-                    .collect()
-            };
-            let in_region: Vec<bool> = theory.iter().map(|t| region.contains(t[0])).collect();
-            let pick = |v: Vec<f64>| -> Vec<f64> {
-                v.into_iter()
-                    .zip(&in_region)
-                    .map(|(x, ok)| if *ok { x } else { f64::NAN })
-                    .collect()
-            };
-            let sig = pick(data_at(&m.sigma_rr));
-            let phi = pick(data_at(&m.phi));
-            let kk = pick(data_at(&m.stress_ratio));
-            let smax = sig
-                .iter()
-                .copied()
-                .filter(|x| x.is_finite())
-                .fold(0.0, f64::max);
-            let col = |j: usize| theory.iter().map(|t| t[j]).collect::<Vec<f64>>();
-            s.mu_i_sigma_rr_rms = rms_rel(&col(1), &sig, smax);
-            s.mu_i_phi_rms = rms_rel(&col(2), &phi, s.phi0.unwrap_or(f64::NAN));
-            s.mu_i_k_rms = rms_rel(&col(3), &kk, s.k_fitted.unwrap_or(f64::NAN));
-            s.savage_sigma_rr_rms = rms_rel(&col(4), &sig, smax);
+        if contact_stress {
+            theory = stress_fits(&mut s, &avg, region, scene, r2);
+        } else {
+            s.errors.push(NO_CONTACT_STRESS.to_string());
         }
         profile = Some(avg);
         if let Some(first) = maps.fields.first() {
@@ -506,6 +413,146 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
         theory,
         runs,
     })
+}
+
+/// Why the stress fits are not made for runs without contact stress.
+const NO_CONTACT_STRESS: &str = "k, the exit stress, the mu(I) fits (Eqs. 26-27) and the theory \
+    comparisons: not made, the inputs carry no contact stress (no `dump local` contacts, no \
+    per-atom stress columns), and the streaming part alone describes another flow";
+
+/// The fits that need the stress, on the run-averaged flow profile `avg`: k in the central
+/// region, the exit-stress fraction (Fig. 7), the mu(I) rheology (Eqs. 26-27), Savage's A
+/// (Eq. 8) with the fitted k, and both theories against the data. Fills `s`, and returns the
+/// theory rows [r, sigma_rr mu-I, phi mu-I, k mu-I, sigma_rr Savage] at the profile's radii
+/// inside [r1, r2].
+fn stress_fits(
+    s: &mut Summary,
+    avg: &RunAverage,
+    region: CentralRegion,
+    scene: &HopperScene,
+    r2: f64,
+) -> Vec<[f64; 5]> {
+    let d_p = scene.particles.d_p;
+    let rho_p = scene.particles.rho_p;
+    let r1 = scene.geometry.r1();
+    let m = &avg.mean;
+    let mut theory = Vec::new();
+    match fit_stress_ratio(&m.r, &m.stress_ratio, region) {
+        Ok(k) => {
+            s.k_fitted = Some(k.k);
+            s.k_se = Some(k.k_se);
+            s.k_flat = Some(k.flat);
+        }
+        Err(e) => s.errors.push(e.to_string()),
+    }
+    match exit_stress_fraction(&m.r, &m.sigma_rr, Some(&avg.se.sigma_rr), r1) {
+        Ok(x) => {
+            s.exit_stress_fraction = Some(x.fraction);
+            s.exit_stress_fraction_se = Some(x.fraction_se);
+        }
+        Err(e) => s.errors.push(e.to_string()),
+    }
+    let (friction, solid_fraction) = rheology_fits(m, region);
+    match friction {
+        Some(f) => {
+            s.mu_s = Some(f.mu_s);
+            s.mu_s_se = Some(f.mu_s_se);
+            s.a = Some(f.a);
+            s.a_se = Some(f.a_se);
+        }
+        None => s.errors.push(format!(
+            "fit of mu = mu_s + a I (Eq. 26): fewer than 3 bins with I > {I_MIN} below the surface layer, or a degenerate fit"
+        )),
+    }
+    match solid_fraction {
+        Some(f) => {
+            s.phi0 = Some(f.phi0);
+            s.phi0_se = Some(f.phi0_se);
+            s.c = Some(f.c);
+            s.c_se = Some(f.c_se);
+        }
+        None => s.errors.push(format!(
+            "fit of phi = phi0 - c I (Eq. 27): fewer than 3 bins with I > {I_MIN} below the surface layer, or a degenerate fit"
+        )),
+    }
+    let central: Vec<usize> = (0..m.len()).filter(|&b| region.contains(m.r[b])).collect();
+    let rho_mean = {
+        let v: Vec<f64> = central
+            .iter()
+            .map(|&b| m.rho[b])
+            .filter(|x| x.is_finite())
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    if let Some(k) = s.k_fitted {
+        match SavageModel::new(k, scene.savage_exit_radius(), r2, rho_mean, scene.g) {
+            Ok(sav) => s.a_savage = Some(sav.velocity_constant()),
+            Err(e) => s.errors.push(format!("Savage model: {e}")),
+        }
+    }
+    // Theory against data at the profile's radii inside [r1, r2].
+    let radii: Vec<f64> =
+        m.r.iter()
+            .copied()
+            .filter(|&r| r >= r1 && r <= r2)
+            .collect();
+    if let (Some(a_fit), Some(mu_s), Some(a), Some(phi0), Some(c)) =
+        (s.a_fitted, s.mu_s, s.a, s.phi0, s.c)
+    {
+        let model = LinearFriction::new(mu_s, a)
+            .and_then(|law| {
+                let sf = SolidFraction::new(phi0, c.max(0.0), PHI_MIN_DEFAULT.min(phi0))?;
+                MuIModel::new(MuILaw::Linear(law), sf, rho_p, d_p, scene.g, a_fit, r1, r2)
+            })
+            .and_then(|model| model.solve(&radii, &OdeOptions::default()));
+        match model {
+            Ok(sol) => {
+                let savage = s.k_fitted.and_then(|k| {
+                    SavageModel::new(k, scene.savage_exit_radius(), r2, rho_mean, scene.g).ok()
+                });
+                for p in &sol.points {
+                    let sav = savage
+                        .and_then(|m| m.sigma_rr(p.r.max(m.r1)).ok())
+                        .unwrap_or(f64::NAN);
+                    theory.push([p.r, p.sigma_rr, p.phi, p.k_d, sav]);
+                }
+            }
+            Err(e) => s.errors.push(format!("mu-I model (Eq. 18): {e}")),
+        }
+    }
+    if !theory.is_empty() {
+        let data_at = |col: &Vec<f64>| -> Vec<f64> {
+            theory
+                .iter()
+                .map(|t| {
+                    m.r.iter()
+                        .position(|&r| r == t[0])
+                        .map_or(f64::NAN, |b| col[b])
+                })
+                .collect()
+        };
+        let in_region: Vec<bool> = theory.iter().map(|t| region.contains(t[0])).collect();
+        let pick = |v: Vec<f64>| -> Vec<f64> {
+            v.into_iter()
+                .zip(&in_region)
+                .map(|(x, ok)| if *ok { x } else { f64::NAN })
+                .collect()
+        };
+        let sig = pick(data_at(&m.sigma_rr));
+        let phi = pick(data_at(&m.phi));
+        let kk = pick(data_at(&m.stress_ratio));
+        let smax = sig
+            .iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .fold(0.0, f64::max);
+        let col = |j: usize| theory.iter().map(|t| t[j]).collect::<Vec<f64>>();
+        s.mu_i_sigma_rr_rms = rms_rel(&col(1), &sig, smax);
+        s.mu_i_phi_rms = rms_rel(&col(2), &phi, s.phi0.unwrap_or(f64::NAN));
+        s.mu_i_k_rms = rms_rel(&col(3), &kk, s.k_fitted.unwrap_or(f64::NAN));
+        s.savage_sigma_rr_rms = rms_rel(&col(4), &sig, smax);
+    }
+    theory
 }
 
 /// Bins along x of a square-bin map: the number of bins before centre_b (z) first changes.

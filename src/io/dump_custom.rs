@@ -16,6 +16,7 @@ use crate::frame::{ParticleFrame, SimBox};
 use super::error::ReadError;
 use super::header::{Header, Section};
 use super::input::Stream;
+use super::join::{FileFrames, JoinedFrames, OpenFile, written_per_processor};
 use super::pipeline::FrameState;
 use super::rows::{Kind, parse_rows};
 use super::source::{
@@ -279,6 +280,10 @@ fn parse_frame(raw: RawFrame, only: Option<&[String]>) -> Result<ParticleFrame, 
 /// ```
 pub struct DumpCustomReader {
     state: FrameState<ParticleFrame>,
+    /// Files that hold the parts of snapshots written one file per processor, with their
+    /// first timesteps; read joined ([`JoinedFrames`], made at the first frame).
+    parts: Option<Vec<(u64, PathBuf)>>,
+    joined: Option<JoinedFrames<ParticleFrame>>,
     threads: usize,
     only: Option<Arc<[String]>>,
     files: Vec<PathBuf>,
@@ -309,6 +314,8 @@ impl DumpCustomReader {
                 vec![Input::Stream(stream, Arc::from(Path::new(name)))],
                 Section::Atoms,
             )),
+            parts: None,
+            joined: None,
             threads: 1,
             only: None,
             files: vec![PathBuf::from(name)],
@@ -317,10 +324,24 @@ impl DumpCustomReader {
         }
     }
 
-    fn from_files(files: Vec<PathBuf>, first: Header) -> Self {
-        let inputs = files.iter().cloned().map(Input::Path).collect();
+    fn from_files(files: Vec<(u64, PathBuf)>, first: Header) -> Self {
+        let per_processor = written_per_processor(&files);
+        let (parts, files): (Option<Vec<(u64, PathBuf)>>, Vec<PathBuf>) = if per_processor {
+            (
+                Some(files.clone()),
+                files.into_iter().map(|f| f.1).collect(),
+            )
+        } else {
+            (None, files.into_iter().map(|f| f.1).collect())
+        };
+        let inputs = match parts {
+            Some(_) => Vec::new(),
+            None => files.iter().cloned().map(Input::Path).collect(),
+        };
         DumpCustomReader {
             state: FrameState::Ready(Splitter::new(inputs, Section::Atoms)),
+            parts,
+            joined: None,
             threads: 1,
             only: None,
             files,
@@ -331,8 +352,9 @@ impl DumpCustomReader {
 
     /// Number of parsing threads: 1 (the default) parses in the calling thread; 0 means one per
     /// available core. With more than one, the threads take turns at splitting off the next frame
-    /// and each parses the one it took; frames still come out in order. Takes effect if set
-    /// before the first frame is read.
+    /// and each parses the one it took; frames still come out in order (for snapshots written
+    /// one file per processor, the threads parse different files). Takes effect if set before
+    /// the first frame is read.
     pub fn threads(mut self, threads: usize) -> Self {
         self.threads = if threads == 0 {
             std::thread::available_parallelism().map_or(1, usize::from)
@@ -373,6 +395,29 @@ impl Iterator for DumpCustomReader {
     type Item = Result<ParticleFrame, ReadError>;
 
     fn next(&mut self) -> Option<Self::Item> {
+        if let Some(parts) = self.parts.take() {
+            let only = self.only.clone();
+            let open: OpenFile<ParticleFrame> = Box::new(move |path: &Path| {
+                let reader = DumpCustomReader {
+                    state: FrameState::Ready(Splitter::new(
+                        vec![Input::Path(path.to_path_buf())],
+                        Section::Atoms,
+                    )),
+                    parts: None,
+                    joined: None,
+                    threads: 1,
+                    only: only.clone(),
+                    files: vec![path.to_path_buf()],
+                    units: None,
+                    columns: Vec::new(),
+                };
+                Ok(Box::new(reader) as FileFrames<ParticleFrame>)
+            });
+            self.joined = Some(JoinedFrames::new(parts, self.threads, open));
+        }
+        if let Some(joined) = &mut self.joined {
+            return joined.next();
+        }
         let only = self.only.clone();
         self.state
             .next_frame(self.threads, move |raw| parse_frame(raw, only.as_deref()))

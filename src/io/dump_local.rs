@@ -1,6 +1,7 @@
 //! `dump local` reader: a generic table per frame (`ITEM: ENTRIES` column names, one row per
 //! entry), and its mapping to [`ContactFrame`]s through a [`ContactColumns`] spec.
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -9,6 +10,8 @@ use crate::frame::{Contact, ContactFrame, SimBox};
 use super::error::ReadError;
 use super::header::Section;
 use super::input::Stream;
+use super::join::{FileFrames, JoinedFrames, OpenFile, written_per_processor};
+use super::local_parts::{pair_headerless, read_headerless};
 use super::pipeline::FrameState;
 use super::rows::{Kind, parse_rows};
 use super::source::{
@@ -34,6 +37,20 @@ pub struct LocalFrame {
     pub header_line: u64,
     /// Line of the first row.
     pub first_row_line: u64,
+    /// Where the rows of a snapshot written one file per processor come from, after the first
+    /// file's (empty for a frame of one file).
+    pub later_parts: Vec<LocalPart>,
+}
+
+/// The rows of one file in a snapshot written one file per processor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LocalPart {
+    /// Index of the part's first row in the joined frame.
+    pub first_row: usize,
+    /// The file.
+    pub file: Arc<Path>,
+    /// Line of the part's first row in its file.
+    pub first_row_line: u64,
 }
 
 impl LocalFrame {
@@ -45,6 +62,32 @@ impl LocalFrame {
     /// True when the frame has no entries.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// Appends the rows of `part` (the same columns), remembering where they came from.
+    pub(crate) fn push_part(&mut self, part: LocalFrame) {
+        let first_row = self.len();
+        self.later_parts.push(LocalPart {
+            first_row,
+            file: part.file,
+            first_row_line: part.first_row_line,
+        });
+        self.later_parts
+            .extend(part.later_parts.into_iter().map(|p| LocalPart {
+                first_row: first_row + p.first_row,
+                ..p
+            }));
+        for (column, values) in self.data.iter_mut().zip(part.data) {
+            column.extend(values);
+        }
+    }
+
+    /// The file and line of row `row`.
+    fn row_location(&self, row: usize) -> (&Path, u64) {
+        match self.later_parts.iter().rev().find(|p| p.first_row <= row) {
+            Some(p) => (&p.file, p.first_row_line + (row - p.first_row) as u64),
+            None => (&self.file, self.first_row_line + row as u64),
+        }
     }
 
     /// The column called `name`.
@@ -86,9 +129,10 @@ impl LocalFrame {
             if v >= 1.0 && v.fract() == 0.0 && v < 9_007_199_254_740_992.0 {
                 Ok(v as u64)
             } else {
+                let (file, line) = self.row_location(row);
                 Err(ReadError::format(
-                    &self.file,
-                    self.first_row_line + row as u64,
+                    file,
+                    line,
                     format!(
                         "column `{}`: expected an atom id (a positive integer), found {v}",
                         self.columns[col]
@@ -190,6 +234,7 @@ fn parse_local(raw: RawFrame) -> Result<LocalFrame, ReadError> {
         file: raw.file,
         header_line: h.columns_line,
         first_row_line: raw.block.first_line,
+        later_parts: Vec::new(),
     })
 }
 
@@ -198,6 +243,13 @@ fn parse_local(raw: RawFrame) -> Result<LocalFrame, ReadError> {
 /// [`DumpLocalReader::contacts`]) for contact frames.
 pub struct DumpLocalReader {
     state: FrameState<LocalFrame>,
+    /// Files that hold the parts of snapshots written one file per processor, with their
+    /// first timesteps; read joined ([`JoinedFrames`], made at the first frame).
+    parts: Option<Vec<(u64, PathBuf)>>,
+    /// Files of rows without a header (ranks other than 0), each with the file whose header
+    /// it shares.
+    headerless: HashMap<PathBuf, PathBuf>,
+    joined: Option<JoinedFrames<LocalFrame>>,
     threads: usize,
     files: Vec<PathBuf>,
 }
@@ -212,8 +264,17 @@ impl DumpLocalReader {
     /// Reads many files and glob patterns, in order of their first timestep.
     pub fn open_many<P: AsRef<str>>(patterns: &[P]) -> Result<Self, ReadError> {
         let files = expand_patterns(patterns)?;
-        let (files, _) = sort_by_first_timestep(files, Section::Entries)?;
-        Ok(Self::from_files(files))
+        let (files, headerless) = pair_headerless(files)?;
+        let (mut files, _) = sort_by_first_timestep(files, Section::Entries)?;
+        for (file, partner) in &headerless {
+            if let Some(&(timestep, _)) = files.iter().find(|(_, f)| f == partner) {
+                files.push((timestep, file.clone()));
+            }
+        }
+        files.sort_by_key(|f| f.0);
+        let mut reader = Self::from_files(files);
+        reader.headerless = headerless;
+        Ok(reader)
     }
 
     /// Reads a stream (already decompressed); `name` is used in error messages.
@@ -224,15 +285,26 @@ impl DumpLocalReader {
                 vec![Input::Stream(stream, Arc::from(Path::new(name)))],
                 Section::Entries,
             )),
+            parts: None,
+            headerless: HashMap::new(),
+            joined: None,
             threads: 1,
             files: vec![PathBuf::from(name)],
         }
     }
 
-    fn from_files(files: Vec<PathBuf>) -> Self {
-        let inputs = files.iter().cloned().map(Input::Path).collect();
+    fn from_files(files: Vec<(u64, PathBuf)>) -> Self {
+        let parts = written_per_processor(&files).then(|| files.clone());
+        let files: Vec<PathBuf> = files.into_iter().map(|f| f.1).collect();
+        let inputs = match parts {
+            Some(_) => Vec::new(),
+            None => files.iter().cloned().map(Input::Path).collect(),
+        };
         DumpLocalReader {
             state: FrameState::Ready(Splitter::new(inputs, Section::Entries)),
+            parts,
+            headerless: HashMap::new(),
+            joined: None,
             threads: 1,
             files,
         }
@@ -274,6 +346,22 @@ impl Iterator for DumpLocalReader {
     type Item = Result<LocalFrame, ReadError>;
 
     fn next(&mut self) -> Option<Self::Item> {
+        if let Some(parts) = self.parts.take() {
+            let headerless = std::mem::take(&mut self.headerless);
+            let open: OpenFile<LocalFrame> = Box::new(move |path: &Path| {
+                Ok(match headerless.get(path) {
+                    Some(partner) => {
+                        let part = read_headerless(path, partner).and_then(parse_local);
+                        Box::new(std::iter::once(part)) as FileFrames<LocalFrame>
+                    }
+                    None => Box::new(DumpLocalReader::from_files(vec![(0, path.to_path_buf())])),
+                })
+            });
+            self.joined = Some(JoinedFrames::new(parts, self.threads, open));
+        }
+        if let Some(joined) = &mut self.joined {
+            return joined.next();
+        }
         self.state.next_frame(self.threads, parse_local)
     }
 }

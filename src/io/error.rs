@@ -46,6 +46,17 @@ pub enum ReadError {
         /// What was expected and what was found.
         message: String,
     },
+    /// A frame written one file per processor (`%` in the dump's file name) whose part in
+    /// `file` does not fit the parts before it (other columns, another box, a repeated atom).
+    #[error("{}: timestep {timestep}: {message}", file.display())]
+    Join {
+        /// The file of the part that does not fit.
+        file: PathBuf,
+        /// The frame's timestep.
+        timestep: u64,
+        /// What differs.
+        message: String,
+    },
     /// A file pattern matched no file.
     #[error("`{pattern}` matches no file")]
     NoFiles {
@@ -61,7 +72,8 @@ impl ReadError {
             ReadError::Open { file, .. }
             | ReadError::Io { file, .. }
             | ReadError::Format { file, .. }
-            | ReadError::Truncated { file, .. } => Some(file),
+            | ReadError::Truncated { file, .. }
+            | ReadError::Join { file, .. } => Some(file),
             ReadError::NoFiles { .. } => None,
         }
     }
@@ -72,7 +84,7 @@ impl ReadError {
             ReadError::Io { line, .. }
             | ReadError::Format { line, .. }
             | ReadError::Truncated { line, .. } => Some(*line),
-            ReadError::Open { .. } | ReadError::NoFiles { .. } => None,
+            ReadError::Open { .. } | ReadError::Join { .. } | ReadError::NoFiles { .. } => None,
         }
     }
 

@@ -37,6 +37,23 @@ impl FileKind {
     }
 }
 
+/// The first line of `path` (plain or gzip) that is not blank, if there is one.
+pub(crate) fn first_nonblank_line(path: &Path) -> Result<Option<String>, ReadError> {
+    let mut lines = ByteLines::open(path)?;
+    while let Some((_, text)) = lines.next_line()? {
+        if !text.trim().is_empty() {
+            return Ok(Some(text));
+        }
+    }
+    Ok(None)
+}
+
+/// True when `path` (plain or gzip) holds nothing but blank lines, as the `dump local` file of
+/// a processor without entries does when the dump's file name has `%`.
+pub fn is_empty_file(path: impl AsRef<Path>) -> Result<bool, ReadError> {
+    Ok(first_nonblank_line(path.as_ref())?.is_none())
+}
+
 /// Looks at the first lines of `path` (plain or gzip) and says what it is.
 pub fn detect_kind(path: impl AsRef<Path>) -> Result<FileKind, ReadError> {
     let path = path.as_ref();
@@ -90,8 +107,15 @@ pub fn detect_kind(path: impl AsRef<Path>) -> Result<FileKind, ReadError> {
             n,
             format!(
                 "expected a LAMMPS dump (`ITEM: TIMESTEP`), a fix ave file (`# ...`) or a log \
-                 (`LAMMPS (...)`), found `{}`",
-                super::error::excerpt(text.as_bytes())
+                 (`LAMMPS (...)`), found `{}`{}",
+                super::error::excerpt(text.as_bytes()),
+                if super::local_parts::is_row_of_numbers(&text) {
+                    " (rows without a header: a rank's part of a `dump local` written one file \
+                     per processor, `%` in its name, which reads with rank 0's file of the same \
+                     snapshot)"
+                } else {
+                    ""
+                }
             ),
         )),
     }

@@ -67,27 +67,37 @@ pub(crate) fn peek_header(path: &Path, section: Section) -> Result<Header, ReadE
 
 /// Orders files by the timestep of their first frame (ties keep the given order), so that
 /// `dump.*.gz` with unpadded numbers, or restarts written to several files, read in time order.
-/// Also returns the first header of the first file in that order.
+/// Returns each file with that timestep, and the first header of the first file in that order.
+/// Among several files, empty ones are left out: LAMMPS writes an empty `dump local` file for
+/// a processor with no entries when the file name has `%` (one file per processor). A lone
+/// empty file, or a set of only empty files, is an error.
 pub(crate) fn sort_by_first_timestep(
     files: Vec<PathBuf>,
     section: Section,
-) -> Result<(Vec<PathBuf>, Header), ReadError> {
+) -> Result<(Vec<(u64, PathBuf)>, Header), ReadError> {
+    let many = files.len() > 1;
     let mut keyed = Vec::with_capacity(files.len());
+    let mut first_empty = None;
     for f in files {
-        let h = peek_header(&f, section)?;
-        keyed.push((h, f));
+        let mut lines = ByteLines::open(&f)?;
+        match read_header(&mut lines, section, !many)? {
+            Some(h) => keyed.push((h, f)),
+            None => {
+                first_empty.get_or_insert(f);
+            }
+        }
+    }
+    if keyed.is_empty()
+        && let Some(empty) = first_empty
+    {
+        return Err(peek_header(&empty, section)
+            .err()
+            .unwrap_or_else(|| ReadError::format(&empty, 1, "empty file")));
     }
     keyed.sort_by_key(|(h, _)| h.timestep);
-    let mut first = None;
-    let mut out = Vec::with_capacity(keyed.len());
-    for (h, f) in keyed {
-        if first.is_none() {
-            first = Some(h);
-        }
-        out.push(f);
-    }
-    match first {
-        Some(h) => Ok((out, h)),
+    let out = keyed.iter().map(|(h, f)| (h.timestep, f.clone())).collect();
+    match keyed.into_iter().next() {
+        Some((h, _)) => Ok((out, h)),
         None => Err(ReadError::NoFiles {
             pattern: String::new(),
         }),

@@ -37,6 +37,12 @@ pub fn lammps_venv(test: &str) -> Option<PathBuf> {
 /// Runs `lmp -in deck args...` in `dir`; panics with the tail of the output on failure.
 /// Returns the standard output.
 pub fn run_lmp(venv: &Path, dir: &Path, deck: &str, args: &[&str]) -> String {
+    run_lmp_ranks(venv, dir, deck, args, 1)
+}
+
+/// [`run_lmp`] on `ranks` MPI ranks (`mpirun -np ranks lmp ...`, the venv's mpich) when
+/// `ranks` > 1.
+pub fn run_lmp_ranks(venv: &Path, dir: &Path, deck: &str, args: &[&str], ranks: usize) -> String {
     let lib = venv.join("lib");
     let path = format!(
         "{}:{}",
@@ -47,7 +53,15 @@ pub fn run_lmp(venv: &Path, dir: &Path, deck: &str, args: &[&str]) -> String {
         Ok(old) if !old.is_empty() => format!("{}:{old}", lib.display()),
         _ => lib.display().to_string(),
     };
-    let out = Command::new(venv.join("bin/lmp"))
+    let mut command = if ranks > 1 {
+        let mut c = Command::new(venv.join("bin/mpirun"));
+        c.args(["-np", &ranks.to_string()])
+            .arg(venv.join("bin/lmp"));
+        c
+    } else {
+        Command::new(venv.join("bin/lmp"))
+    };
+    let out = command
         .current_dir(dir)
         .env("PATH", path)
         .env("LD_LIBRARY_PATH", ld)
