@@ -2,9 +2,9 @@
 //! fitted constants (A, k, the mu-I rheology, mdot, the exit-stress fraction) with standard
 //! errors, and the comparison with both theories.
 //!
-//! Stages, each in its own module: [`discover`] (files to runs), [`run`] (windows and
-//! coarse-graining of one run), this file (averages over runs, fits, theory against data) and
-//! [`output`] (tables and JSON).
+//! Stages, each in its own module: [`discover`](mod@discover) (files to runs),
+//! [`run`](mod@run) (windows and coarse-graining of one run), this file (averages over runs,
+//! fits, theory against data) and [`output`] (tables and JSON).
 
 pub mod chute;
 pub mod discover;

@@ -14,7 +14,7 @@ use crate::cg::flow::count_rate;
 use crate::report::table::write_table;
 use crate::scene::HopperScene;
 
-/// The files [`write`] creates in the output folder.
+/// The files [`write()`] creates in the output folder.
 pub const OUTPUT_FILES: [&str; 11] = [
     "fits.json",
     "profile.csv",

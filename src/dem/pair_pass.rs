@@ -1,5 +1,5 @@
 //! The pair-force pass over one block of particles: the neighbour entries are scanned in order,
-//! the touching pairs are gathered into a [`Stage`] of up to [`STAGE`] contacts, the contact
+//! the touching pairs are gathered into a `Stage` of up to [`STAGE`] contacts, the contact
 //! law runs on them a SIMD register at a time ([`PairLaw::force_lanes`]), and the forces are
 //! added back in entry order. Adding in entry order keeps the sums, and so the trajectory,
 //! the same bits as one contact at a time, on any instruction set.

@@ -23,9 +23,9 @@ pub struct DepthBin {
     pub density: f64,
     /// Mean v_x (cm/s).
     pub vx: f64,
-    /// Mean per-atom c_sa[5] (xz component of stress x volume, dyn cm).
+    /// Mean per-atom `c_sa[5]` (xz component of stress x volume, dyn cm).
     pub c_sa_xz: f64,
-    /// Mean per-atom c_sa[3] (zz component of stress x volume, dyn cm).
+    /// Mean per-atom `c_sa[3]` (zz component of stress x volume, dyn cm).
     pub c_sa_zz: f64,
 }
 

@@ -2,7 +2,7 @@
 //!
 //! Each figure function takes plain data (an [`Analysis`] and its scene, or several of them)
 //! and returns a [`Figure`] description, or a [`Skipped`] naming the data it lacks; never a
-//! blank image. [`render`] draws a description to PNG and SVG in one house style
+//! blank image. [`render()`] draws a description to PNG and SVG in one house style
 //! ([`style`]: embedded DejaVu Sans, Okabe-Ito palette, viridis maps). Figures of one system
 //! are in [`flow`], [`maps`], [`profiles`] and [`rheology`]; figures across systems in
 //! [`sweep`] and [`correlation`]; solver speed against error in [`work_precision`].

@@ -1,6 +1,6 @@
 //! What a figure shows, as plain data: panels of curves, points with error bars, shaded
 //! intervals, and 2-D maps. The figure functions build these from analysis results; one
-//! renderer ([`super::render`]) draws them, so every figure shares the house style and the
+//! renderer ([`super::render()`]) draws them, so every figure shares the house style and the
 //! same drawing reaches PNG and SVG.
 
 /// A figure: a grid of panels under one title, written as `<name>.png` / `<name>.svg`.

@@ -42,7 +42,7 @@ impl ParticleParams {
         PI / 6.0 * self.d_p.powi(3) * (1.0 + delta * delta)
     }
 
-    /// Mean particle mass in g over the diameter distribution, rho_p E[V_p]: what a particle
+    /// Mean particle mass in g over the diameter distribution, rho_p `E[V_p]`: what a particle
     /// count converts to mass with when a file records counts only (1 % above the mass of
     /// the mean diameter for +-10 % polydispersity).
     pub fn mean_mass(&self) -> f64 {
