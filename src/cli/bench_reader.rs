@@ -10,7 +10,9 @@
 //! hopper-fit is timed twice per thread count: parsing all 16 columns (what OVITO does, and
 //! what the analysis needs), and parsing only the 7 that MDAnalysis parses (`id x y z vx vy
 //! vz`) with the other 9 skipped ([`DumpCustomReader::only_columns`]: still counted on every
-//! line, not parsed). The rows say which.
+//! line, not parsed). The rows say which. With `--ranks N` the changing dump is also written
+//! as a cluster run with `%` in the dump's name writes it, one file per frame and rank, and
+//! read back joined; the ratio to the one-file read in the same run is the cost of the layout.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -54,6 +56,10 @@ pub struct BenchReaderArgs {
     /// Timed repetitions of each Rust read (the best and the median are reported).
     #[arg(long, default_value_t = 3)]
     pub repeat: usize,
+    /// Also write the changing dump as one file per frame and rank for this many ranks (as
+    /// `dump ... dump.*.%` on that many MPI ranks writes it) and time reading it joined; 0: no.
+    #[arg(long, default_value_t = 4)]
+    pub ranks: usize,
 }
 
 /// The columns MDAnalysis's LAMMPS DumpReader parses from this dump (it splits every line but
@@ -178,6 +184,49 @@ fn generate(path: &Path, bytes: u64, counts: impl Fn(usize) -> usize) -> Result<
     Ok((frames, atoms))
 }
 
+/// Rows `range` of a frame.
+fn frame_rows(f: &ParticleFrame, range: std::ops::Range<usize>) -> ParticleFrame {
+    let cut = |v: &Option<Vec<f64>>| v.as_ref().map(|v| v[range.clone()].to_vec());
+    ParticleFrame {
+        timestep: f.timestep,
+        time: f.time,
+        sim_box: f.sim_box.clone(),
+        id: f.id[range.clone()].to_vec(),
+        atom_type: f.atom_type.as_ref().map(|v| v[range.clone()].to_vec()),
+        radius: cut(&f.radius),
+        mass: cut(&f.mass),
+        pos: f.pos[range.clone()].to_vec(),
+        vel: f.vel.as_ref().map(|v| v[range.clone()].to_vec()),
+        extra: f
+            .extra
+            .iter()
+            .map(|(k, v)| (k.clone(), v[range.clone()].to_vec()))
+            .collect(),
+    }
+}
+
+/// Writes every frame of `dump` as `ranks` files `<dir>/wedge.<timestep>.<rank>`, each with a
+/// contiguous share of the atoms; returns the bytes written.
+fn split_into_ranks(dump: &Path, dir: &Path, ranks: usize) -> Result<u64> {
+    std::fs::create_dir_all(dir)?;
+    let mut bytes = 0;
+    for frame in DumpCustomReader::open(dump)? {
+        let frame = frame?;
+        let n = frame.len();
+        for rank in 0..ranks {
+            let path = dir.join(format!("wedge.{}.{rank}", frame.timestep));
+            let mut w = DumpCustomWriter::create(&path)?;
+            w.write_frame(&frame_rows(
+                &frame,
+                n * rank / ranks..n * (rank + 1) / ranks,
+            ))?;
+            w.finish()?;
+            bytes += std::fs::metadata(&path)?.len();
+        }
+    }
+    Ok(bytes)
+}
+
 /// CPU time of this process, user + system, all threads (s), from `/proc/self/stat` (in
 /// USER_HZ = 100 ticks on Linux). On a shared machine wall time counts other processes' use of
 /// the cores; CPU time gives the reader's own cost, hence its throughput per core.
@@ -192,7 +241,7 @@ fn cpu_seconds() -> Option<f64> {
 
 /// Wall times (sorted) and the CPU time of the fastest-CPU repetition.
 fn time_rust(
-    path: &Path,
+    files: &[String],
     threads: usize,
     only: Option<&[&str]>,
     repeat: usize,
@@ -204,7 +253,7 @@ fn time_rust(
         let c0 = cpu_seconds();
         let t0 = Instant::now();
         let (mut frames, mut atoms) = (0u64, 0u64);
-        let mut reader = DumpCustomReader::open(path)?.threads(threads);
+        let mut reader = DumpCustomReader::open_many(files)?.threads(threads);
         if let Some(only) = only {
             reader = reader.only_columns(only);
         }
@@ -220,7 +269,7 @@ fn time_rust(
         if (frames, atoms) != expect {
             bail!(
                 "read {frames} frames / {atoms} atoms from {}, wrote {} / {}",
-                path.display(),
+                files.join(" "),
                 expect.0,
                 expect.1
             );
@@ -233,19 +282,20 @@ fn time_rust(
 /// A hopper-fit configuration: threads, the columns parsed (`None`: all), its name.
 type Config = (usize, Option<&'static [&'static str]>, String);
 
-/// Times every configuration on one generated file of `expect` (frames, atoms).
+/// Times every configuration on generated files (names or a pattern) holding `bytes` bytes
+/// and `expect` (frames, atoms).
 fn time_configs(
     configs: &[Config],
-    path: &Path,
+    files: &[String],
+    bytes: u64,
     file: &str,
     expect: (u64, u64),
     repeat: usize,
 ) -> Result<Vec<ReaderResult>> {
-    let bytes = std::fs::metadata(path)?.len();
     configs
         .iter()
         .map(|(threads, only, name)| {
-            let times = time_rust(path, *threads, *only, repeat, expect)?;
+            let times = time_rust(files, *threads, *only, repeat, expect)?;
             let columns = only.map(|o| format!("id {}", o.join(" ")));
             Ok(rust_result(
                 name.clone(),
@@ -425,13 +475,38 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
             }
         }
     }
+    let one_file = |p: &Path| vec![p.display().to_string()];
     results.extend(time_configs(
         &configs,
-        &changing,
+        &one_file(&changing),
+        size_c,
         "changing",
         (frames_c, atoms_c),
         a.repeat,
     )?);
+    if a.ranks > 1 {
+        let dir = tmp.path().join("ranks");
+        let bytes = split_into_ranks(&changing, &dir, a.ranks)?;
+        eprintln!(
+            "wrote the changing dump as {} files of {} ranks ({:.1} MB)",
+            frames_c as usize * a.ranks,
+            a.ranks,
+            bytes as f64 / 1e6
+        );
+        let per_rank: Vec<Config> = configs
+            .iter()
+            .filter(|c| c.1.is_none())
+            .map(|(threads, only, name)| (*threads, *only, format!("{name}, {} ranks", a.ranks)))
+            .collect();
+        results.extend(time_configs(
+            &per_rank,
+            &[dir.join("wedge.*").display().to_string()],
+            bytes,
+            "changing",
+            (frames_c, atoms_c),
+            a.repeat,
+        )?);
+    }
     let mut frames_k = None;
     if a.against_python {
         let constant = tmp.path().join("wedge_constant.dump");
@@ -445,7 +520,8 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
         );
         results.extend(time_configs(
             &configs,
-            &constant,
+            &one_file(&constant),
+            size,
             "constant",
             (frames, atoms),
             a.repeat,
@@ -471,6 +547,23 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
                     speedup_cpu: r.mb_per_cpu_s.zip(o.mb_per_cpu_s).map(|(a, b)| a / b),
                 });
             }
+        }
+    }
+    // The per-rank layout against one file, same threads and file.
+    for r in results.iter().filter(|r| r.reader.ends_with(" ranks")) {
+        let anchor = r.reader.rsplit_once(", ").map_or("", |(head, _)| head);
+        if let Some(o) = results
+            .iter()
+            .find(|o| o.reader == anchor && o.file == r.file)
+            && let (Some(x), Some(y)) = (r.mb_per_s, o.mb_per_s)
+        {
+            ratios.push(Ratio {
+                rust: r.reader.clone(),
+                other: o.reader.clone(),
+                file: r.file.clone(),
+                speedup: x / y,
+                speedup_cpu: r.mb_per_cpu_s.zip(o.mb_per_cpu_s).map(|(a, b)| a / b),
+            });
         }
     }
     let report = Report {
