@@ -417,6 +417,20 @@ struct Ratio {
     speedup_cpu: Option<f64>,
 }
 
+impl Ratio {
+    /// `r` against `o` on the same file, when both have a throughput.
+    fn of(r: &ReaderResult, o: &ReaderResult) -> Option<Ratio> {
+        let (x, y) = (r.mb_per_s?, o.mb_per_s?);
+        Some(Ratio {
+            rust: r.reader.clone(),
+            other: o.reader.clone(),
+            file: r.file.clone(),
+            speedup: x / y,
+            speedup_cpu: r.mb_per_cpu_s.zip(o.mb_per_cpu_s).map(|(a, b)| a / b),
+        })
+    }
+}
+
 /// A scratch directory removed when dropped (also when the benchmark fails part way), unless
 /// `keep` is set.
 struct ScratchDir(PathBuf, bool);
@@ -538,33 +552,16 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
             .iter()
             .filter(|o| !o.reader.starts_with("hopper-fit") && o.file == r.file)
         {
-            if let (Some(x), Some(y)) = (r.mb_per_s, o.mb_per_s) {
-                ratios.push(Ratio {
-                    rust: r.reader.clone(),
-                    other: o.reader.clone(),
-                    file: r.file.clone(),
-                    speedup: x / y,
-                    speedup_cpu: r.mb_per_cpu_s.zip(o.mb_per_cpu_s).map(|(a, b)| a / b),
-                });
-            }
+            ratios.extend(Ratio::of(r, o));
         }
     }
     // The per-rank layout against one file, same threads and file.
     for r in results.iter().filter(|r| r.reader.ends_with(" ranks")) {
         let anchor = r.reader.rsplit_once(", ").map_or("", |(head, _)| head);
-        if let Some(o) = results
+        let one_file = results
             .iter()
-            .find(|o| o.reader == anchor && o.file == r.file)
-            && let (Some(x), Some(y)) = (r.mb_per_s, o.mb_per_s)
-        {
-            ratios.push(Ratio {
-                rust: r.reader.clone(),
-                other: o.reader.clone(),
-                file: r.file.clone(),
-                speedup: x / y,
-                speedup_cpu: r.mb_per_cpu_s.zip(o.mb_per_cpu_s).map(|(a, b)| a / b),
-            });
-        }
+            .find(|o| o.reader == anchor && o.file == r.file);
+        ratios.extend(one_file.and_then(|o| Ratio::of(r, o)));
     }
     let report = Report {
         cores,
