@@ -257,3 +257,56 @@ fn corrupt_gzip_is_an_error_not_a_panic() {
     let e = items.last().unwrap().as_ref().unwrap_err();
     assert!(e.to_string().contains("cut.dump.gz:"), "{e}");
 }
+
+/// `plain` compressed in `parts` pieces one after another (LAMMPS's `dump custom/zstd` writes
+/// a zstd frame per flush; `cat a.xz b.xz` or `bzip2` of a stream gives several streams).
+fn compressed(codec: &str, plain: &[u8], parts: usize) -> Vec<u8> {
+    let mut out = Vec::new();
+    for part in plain.chunks(plain.len().div_ceil(parts)) {
+        let bytes = match codec {
+            "zstd" => zstd::stream::encode_all(part, 3).unwrap(),
+            "xz" => {
+                let mut e = liblzma::write::XzEncoder::new(Vec::new(), 1);
+                e.write_all(part).unwrap();
+                e.finish().unwrap()
+            }
+            _ => {
+                let mut e = bzip2::write::BzEncoder::new(Vec::new(), bzip2::Compression::fast());
+                e.write_all(part).unwrap();
+                e.finish().unwrap()
+            }
+        };
+        out.extend(bytes);
+    }
+    out
+}
+
+#[test]
+fn zstd_xz_and_bzip2_by_content_read_as_the_plain_file_and_cut_ones_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = dir.path().join("a.dump");
+    let frames = [frame(0, 300, false), frame(100, 250, true)];
+    write(&plain, &frames);
+    let bytes = std::fs::read(&plain).unwrap();
+    let want = read_all(DumpCustomReader::open(&plain).unwrap());
+    assert_eq!(want.len(), 2);
+    for codec in ["zstd", "xz", "bzip2"] {
+        // No telling name: recognised by the magic bytes, three pieces one after another.
+        let packed = compressed(codec, &bytes, 3);
+        let file = dir.path().join(format!("{codec}.dump"));
+        std::fs::write(&file, &packed).unwrap();
+        assert_eq!(
+            read_all(DumpCustomReader::open(&file).unwrap()),
+            want,
+            "{codec}"
+        );
+        let cut = dir.path().join(format!("cut-{codec}.dump"));
+        std::fs::write(&cut, &packed[..packed.len() * 2 / 3]).unwrap();
+        let items: Vec<_> = DumpCustomReader::open(&cut).unwrap().collect();
+        let e = items.last().unwrap().as_ref().unwrap_err();
+        assert!(
+            e.to_string().contains(&format!("cut-{codec}.dump:")),
+            "{codec}: {e}"
+        );
+    }
+}

@@ -1,4 +1,4 @@
-//! Byte-level input: opening a file with transparent gzip, and a line source that hands out
+//! Byte-level input: opening a file with transparent decompression, and a line source that hands out
 //! header lines one by one and blocks of data lines in one piece, tracking line numbers,
 //! without a heap allocation per data line.
 
@@ -14,17 +14,28 @@ use super::error::{ReadError, excerpt};
 /// A boxed byte stream that can move to a reader thread.
 pub(crate) type Stream = Box<dyn Read + Send>;
 
-/// Opens `path` for reading; a gzip stream is recognised by its magic bytes (1f 8b), whatever
-/// the file is called, and decompressed on the fly (concatenated gzip members included).
+/// Magic bytes of a gzip member.
+const GZIP_MAGIC: [u8; 2] = [0x1f, 0x8b];
+/// Magic bytes of a zstd frame (what LAMMPS's `dump custom/zstd` and `local/zstd` write).
+const ZSTD_MAGIC: [u8; 4] = [0x28, 0xb5, 0x2f, 0xfd];
+/// Magic bytes of an xz stream (first 4 of its 6).
+const XZ_MAGIC: [u8; 4] = [0xfd, 0x37, 0x7a, 0x58];
+/// Magic bytes of a bzip2 stream (`BZh`).
+const BZIP2_MAGIC: [u8; 3] = *b"BZh";
+
+/// Opens `path` for reading; gzip and zstd streams (what LAMMPS writes) and xz and bzip2
+/// streams (what runs are often archived in) are recognised by their magic bytes, whatever
+/// the file is called, and decompressed on the fly (concatenated members, frames and streams
+/// included).
 pub(crate) fn open_stream(path: &Path) -> Result<Stream, ReadError> {
     let open_err = |source| ReadError::Open {
         file: path.to_path_buf(),
         source,
     };
     let mut file = File::open(path).map_err(open_err)?;
-    let mut magic = [0u8; 2];
+    let mut magic = [0u8; 4];
     let mut got = 0;
-    while got < 2 {
+    while got < magic.len() {
         match file.read(&mut magic[got..]) {
             Ok(0) => break,
             Ok(k) => got += k,
@@ -33,8 +44,16 @@ pub(crate) fn open_stream(path: &Path) -> Result<Stream, ReadError> {
         }
     }
     file.seek(SeekFrom::Start(0)).map_err(open_err)?;
-    if got == 2 && magic == [0x1f, 0x8b] {
+    if got >= 2 && magic[..2] == GZIP_MAGIC {
         Ok(Box::new(MultiGzDecoder::new(file)))
+    } else if got == 4 && magic == ZSTD_MAGIC {
+        Ok(Box::new(
+            zstd::stream::read::Decoder::new(file).map_err(open_err)?,
+        ))
+    } else if got == 4 && magic == XZ_MAGIC {
+        Ok(Box::new(liblzma::read::XzDecoder::new_multi_decoder(file)))
+    } else if got >= 3 && magic[..3] == BZIP2_MAGIC {
+        Ok(Box::new(bzip2::read::MultiBzDecoder::new(file)))
     } else {
         Ok(Box::new(file))
     }
@@ -119,7 +138,7 @@ impl ByteLines {
         }
     }
 
-    /// Opens a file (gzip or plain).
+    /// Opens a file (plain, or compressed as [`open_stream`] recognises).
     pub(crate) fn open(path: &Path) -> Result<Self, ReadError> {
         Ok(Self::new(open_stream(path)?, Arc::from(path)))
     }

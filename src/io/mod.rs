@@ -1,9 +1,9 @@
 //! LAMMPS file formats, read and written: `dump custom`, `dump local`, `fix ave/time`,
 //! `fix ave/chunk` and the thermo tables of `log.lammps`.
 //!
-//! Readers stream (bounded memory), accept gzip transparently (recognised by its magic bytes),
-//! tolerate CRLF line endings, and report every problem as a [`ReadError`] naming the file, the
-//! 1-based line and what was expected. Non-finite numbers (`nan`, `inf`) are refused: LAMMPS
+//! Readers stream (bounded memory), accept gzip and zstd transparently (recognised by their
+//! magic bytes), tolerate CRLF line endings, and report every problem as a [`ReadError`]
+//! naming the file, the 1-based line and what was expected. Non-finite numbers (`nan`, `inf`) are refused: LAMMPS
 //! prints them only when a run has blown up, and they would poison averages silently.
 
 mod ave;
