@@ -479,3 +479,46 @@ fn a_run_written_one_file_per_processor_gives_the_same_fits_as_one_file_per_fram
         assert_eq!(per_rank[key], one_file[key], "`{key}` differs");
     }
 }
+
+#[test]
+fn figures_that_need_the_contact_stress_are_skipped_and_their_old_files_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let [particles, contacts] = rewrite_reference_run(dir.path());
+    let out = dir.path().join("out");
+    let run = |inputs: &[PathBuf]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
+            .arg("--dumps")
+            .args(inputs)
+            .args(["--quiet", "--force", "--figures", "png", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let figure = |name: &str| out.join("figures").join(format!("{name}.png"));
+    run(&[particles.clone(), contacts.clone()]);
+    for name in ["fig07_exit_stress", "fig09_mu_phi_of_i", "fig05_profiles"] {
+        assert!(figure(name).is_file(), "{name} with the contacts");
+    }
+    // The same run without its contacts and stress columns, into the same folder.
+    std::fs::remove_file(&contacts).unwrap();
+    let text = std::fs::read_to_string(&particles).unwrap();
+    std::fs::write(
+        &particles,
+        reorder_columns(&text, "ATOMS", |n| (6..n).collect()),
+    )
+    .unwrap();
+    let stdout = run(std::slice::from_ref(&particles));
+    for name in ["fig07_exit_stress", "fig09_mu_phi_of_i"] {
+        assert!(
+            stdout.contains(&format!("{name} skipped: no contact stress")),
+            "{stdout}"
+        );
+        assert!(
+            !figure(name).exists(),
+            "{name} of the earlier analysis is still there"
+        );
+    }
+    assert!(figure("fig05_profiles").is_file());
+}

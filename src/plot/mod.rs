@@ -107,13 +107,27 @@ pub fn system_figures(analysis: &Analysis, scene: &HopperScene) -> Vec<Made> {
         scene,
         analysis,
     }];
+    // Without the contact stress the exit stress and mu(I), phi(I) would be the streaming
+    // stress's, another flow's (the analysis leaves their fits out for the same reason).
+    let contact_stress = analysis.summary.stress_source != "None";
+    let with_contact_stress = |figure: &str, made: &dyn Fn() -> Made| {
+        if contact_stress {
+            made()
+        } else {
+            Err(skip(figure, "no contact stress in the inputs"))
+        }
+    };
     vec![
         flow::fig03_count(analysis),
         maps::fig04_maps(analysis, scene),
         profiles::profiles(&one),
-        profiles::fig07_exit_stress(analysis, scene),
+        with_contact_stress("fig07_exit_stress", &|| {
+            profiles::fig07_exit_stress(analysis, scene)
+        }),
         profiles::fig08_static_bed(analysis, scene),
-        rheology::fig09_rheology(&one, "fig09_mu_phi_of_i", &[]),
+        with_contact_stress("fig09_mu_phi_of_i", &|| {
+            rheology::fig09_rheology(&one, "fig09_mu_phi_of_i", &[])
+        }),
         profiles::fig12_savage_mu_i(analysis, scene),
         rheology::fig13_mu_i_variants(analysis, scene),
         profiles::fig14_mu_i_vs_data(&one),
@@ -165,7 +179,8 @@ pub struct Drawn {
 
 /// Draws every figure that was made into `dir`; returns the figures drawn and the one-line
 /// messages of the figures skipped (a figure that turns out to have nothing to draw is
-/// skipped, not an error).
+/// skipped, not an error). A skipped figure's files from an earlier drawing into `dir` are
+/// removed, so that the folder holds no figure of other results than the ones beside it.
 pub fn draw_all(
     figures: Vec<Made>,
     dir: &std::path::Path,
@@ -174,19 +189,32 @@ pub fn draw_all(
     let mut drawn = Vec::new();
     let mut skipped = Vec::new();
     for f in figures {
-        match f {
+        let stale = match f {
             Ok(fig) => match render(&fig, dir, formats) {
-                Ok(files) => drawn.push(Drawn {
-                    name: fig.name,
-                    title: fig.title,
-                    files,
-                }),
+                Ok(files) => {
+                    drawn.push(Drawn {
+                        name: fig.name,
+                        title: fig.title,
+                        files,
+                    });
+                    continue;
+                }
                 Err(PlotError::Empty(what)) => {
-                    skipped.push(format!("{} skipped: nothing to draw in {what}", fig.name))
+                    skipped.push(format!("{} skipped: nothing to draw in {what}", fig.name));
+                    fig.name
                 }
                 Err(e) => return Err(e),
             },
-            Err(s) => skipped.push(s.to_string()),
+            Err(s) => {
+                skipped.push(s.to_string());
+                s.figure
+            }
+        };
+        for format in [Format::Png, Format::Svg] {
+            let old = dir.join(format!("{stale}.{}", format.extension()));
+            if old.is_file() {
+                std::fs::remove_file(&old).map_err(|e| PlotError::Io(old.clone(), e))?;
+            }
         }
     }
     Ok((drawn, skipped))
