@@ -13,6 +13,8 @@
 //! line, not parsed). The rows say which. With `--ranks N` the changing dump is also written
 //! as a cluster run with `%` in the dump's name writes it, one file per frame and rank, and
 //! read back joined; the ratio to the one-file read in the same run is the cost of the layout.
+//! With `--gzip-series` it is also written as one gzip file per frame (LAMMPS's `dump.*.gz`)
+//! and read as a series, the files decompressed several at a time.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -60,6 +62,10 @@ pub struct BenchReaderArgs {
     /// `dump ... dump.*.%` on that many MPI ranks writes it) and time reading it joined; 0: no.
     #[arg(long, default_value_t = 4)]
     pub ranks: usize,
+    /// Also write the changing dump as one gzip file per frame (as `dump ... dump.*.gz` writes
+    /// it) and time reading that series.
+    #[arg(long)]
+    pub gzip_series: bool,
 }
 
 /// The columns MDAnalysis's LAMMPS DumpReader parses from this dump (it splits every line but
@@ -205,16 +211,17 @@ fn frame_rows(f: &ParticleFrame, range: std::ops::Range<usize>) -> ParticleFrame
     }
 }
 
-/// Writes every frame of `dump` as `ranks` files `<dir>/wedge.<timestep>.<rank>`, each with a
-/// contiguous share of the atoms; returns the bytes written.
-fn split_into_ranks(dump: &Path, dir: &Path, ranks: usize) -> Result<u64> {
+/// Writes every frame of `dump` as `ranks` files `<dir>/wedge.<timestep>.<rank><suffix>`
+/// (gzip when `suffix` is `.gz`), each with a contiguous share of the atoms; returns the bytes
+/// written.
+fn split_into_ranks(dump: &Path, dir: &Path, ranks: usize, suffix: &str) -> Result<u64> {
     std::fs::create_dir_all(dir)?;
     let mut bytes = 0;
     for frame in DumpCustomReader::open(dump)? {
         let frame = frame?;
         let n = frame.len();
         for rank in 0..ranks {
-            let path = dir.join(format!("wedge.{}.{rank}", frame.timestep));
+            let path = dir.join(format!("wedge.{}.{rank}{suffix}", frame.timestep));
             let mut w = DumpCustomWriter::create(&path)?;
             w.write_frame(&frame_rows(
                 &frame,
@@ -500,7 +507,7 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
     )?);
     if a.ranks > 1 {
         let dir = tmp.path().join("ranks");
-        let bytes = split_into_ranks(&changing, &dir, a.ranks)?;
+        let bytes = split_into_ranks(&changing, &dir, a.ranks, "")?;
         eprintln!(
             "wrote the changing dump as {} files of {} ranks ({:.1} MB)",
             frames_c as usize * a.ranks,
@@ -516,6 +523,30 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
             &per_rank,
             &[dir.join("wedge.*").display().to_string()],
             bytes,
+            "changing",
+            (frames_c, atoms_c),
+            a.repeat,
+        )?);
+    }
+    if a.gzip_series {
+        let dir = tmp.path().join("gzip");
+        let t0 = Instant::now();
+        let bytes = split_into_ranks(&changing, &dir, 1, ".gz")?;
+        eprintln!(
+            "wrote the changing dump as {frames_c} gzip files ({:.1} MB) in {:.1} s",
+            bytes as f64 / 1e6,
+            t0.elapsed().as_secs_f64()
+        );
+        let series: Vec<Config> = configs
+            .iter()
+            .filter(|c| c.1.is_none())
+            .map(|(threads, only, name)| (*threads, *only, format!("{name}, gzip series")))
+            .collect();
+        // Throughput in bytes of text, as in the other rows.
+        results.extend(time_configs(
+            &series,
+            &[dir.join("wedge.*.gz").display().to_string()],
+            size_c,
             "changing",
             (frames_c, atoms_c),
             a.repeat,
@@ -555,8 +586,11 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
             ratios.extend(Ratio::of(r, o));
         }
     }
-    // The per-rank layout against one file, same threads and file.
-    for r in results.iter().filter(|r| r.reader.ends_with(" ranks")) {
+    // The per-rank and gzip layouts against the one plain file, same threads and file.
+    for r in results
+        .iter()
+        .filter(|r| r.reader.ends_with(" ranks") || r.reader.ends_with(" gzip series"))
+    {
         let anchor = r.reader.rsplit_once(", ").map_or("", |(head, _)| head);
         let one_file = results
             .iter()

@@ -13,6 +13,7 @@ use std::sync::Arc;
 
 use crate::frame::{ParticleFrame, SimBox};
 
+use super::ahead::FilesAhead;
 use super::error::ReadError;
 use super::header::{Header, Section};
 use super::input::Stream;
@@ -284,6 +285,9 @@ pub struct DumpCustomReader {
     /// first timesteps; read joined ([`JoinedFrames`], made at the first frame).
     parts: Option<Vec<(u64, PathBuf)>>,
     joined: Option<JoinedFrames<ParticleFrame>>,
+    /// A series of several files read several at a time (made at the first frame when more
+    /// than one thread is asked for).
+    ahead: Option<FilesAhead<ParticleFrame>>,
     threads: usize,
     only: Option<Arc<[String]>>,
     files: Vec<PathBuf>,
@@ -316,6 +320,7 @@ impl DumpCustomReader {
             )),
             parts: None,
             joined: None,
+            ahead: None,
             threads: 1,
             only: None,
             files: vec![PathBuf::from(name)],
@@ -342,6 +347,7 @@ impl DumpCustomReader {
             state: FrameState::Ready(Splitter::new(inputs, Section::Atoms)),
             parts,
             joined: None,
+            ahead: None,
             threads: 1,
             only: None,
             files,
@@ -395,7 +401,12 @@ impl Iterator for DumpCustomReader {
     type Item = Result<ParticleFrame, ReadError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if let Some(parts) = self.parts.take() {
+        let first = matches!(self.state, FrameState::Ready(_))
+            && self.joined.is_none()
+            && self.ahead.is_none();
+        let per_processor = self.parts.is_some();
+        let series = !per_processor && self.files.len() > 1 && self.threads > 1;
+        if first && (per_processor || series) {
             let only = self.only.clone();
             let open: OpenFile<ParticleFrame> = Box::new(move |path: &Path| {
                 let reader = DumpCustomReader {
@@ -405,6 +416,7 @@ impl Iterator for DumpCustomReader {
                     )),
                     parts: None,
                     joined: None,
+                    ahead: None,
                     threads: 1,
                     only: only.clone(),
                     files: vec![path.to_path_buf()],
@@ -413,10 +425,16 @@ impl Iterator for DumpCustomReader {
                 };
                 Ok(Box::new(reader) as FileFrames<ParticleFrame>)
             });
-            self.joined = Some(JoinedFrames::new(parts, self.threads, open));
+            match self.parts.take() {
+                Some(parts) => self.joined = Some(JoinedFrames::new(parts, self.threads, open)),
+                None => self.ahead = Some(FilesAhead::new(self.files.clone(), self.threads, open)),
+            }
         }
         if let Some(joined) = &mut self.joined {
             return joined.next();
+        }
+        if let Some(ahead) = &mut self.ahead {
+            return ahead.next();
         }
         let only = self.only.clone();
         self.state

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use crate::frame::{Contact, ContactFrame, SimBox};
 
+use super::ahead::FilesAhead;
 use super::error::ReadError;
 use super::header::Section;
 use super::input::Stream;
@@ -250,6 +251,9 @@ pub struct DumpLocalReader {
     /// it shares.
     headerless: HashMap<PathBuf, PathBuf>,
     joined: Option<JoinedFrames<LocalFrame>>,
+    /// A series of several files read several at a time (made at the first frame when more
+    /// than one thread is asked for).
+    ahead: Option<FilesAhead<LocalFrame>>,
     threads: usize,
     files: Vec<PathBuf>,
 }
@@ -288,6 +292,7 @@ impl DumpLocalReader {
             parts: None,
             headerless: HashMap::new(),
             joined: None,
+            ahead: None,
             threads: 1,
             files: vec![PathBuf::from(name)],
         }
@@ -305,6 +310,7 @@ impl DumpLocalReader {
             parts,
             headerless: HashMap::new(),
             joined: None,
+            ahead: None,
             threads: 1,
             files,
         }
@@ -346,7 +352,12 @@ impl Iterator for DumpLocalReader {
     type Item = Result<LocalFrame, ReadError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        if let Some(parts) = self.parts.take() {
+        let first = matches!(self.state, FrameState::Ready(_))
+            && self.joined.is_none()
+            && self.ahead.is_none();
+        let per_processor = self.parts.is_some();
+        let series = !per_processor && self.files.len() > 1 && self.threads > 1;
+        if first && (per_processor || series) {
             let headerless = std::mem::take(&mut self.headerless);
             let open: OpenFile<LocalFrame> = Box::new(move |path: &Path| {
                 Ok(match headerless.get(path) {
@@ -357,10 +368,16 @@ impl Iterator for DumpLocalReader {
                     None => Box::new(DumpLocalReader::from_files(vec![(0, path.to_path_buf())])),
                 })
             });
-            self.joined = Some(JoinedFrames::new(parts, self.threads, open));
+            match self.parts.take() {
+                Some(parts) => self.joined = Some(JoinedFrames::new(parts, self.threads, open)),
+                None => self.ahead = Some(FilesAhead::new(self.files.clone(), self.threads, open)),
+            }
         }
         if let Some(joined) = &mut self.joined {
             return joined.next();
+        }
+        if let Some(ahead) = &mut self.ahead {
+            return ahead.next();
         }
         self.state.next_frame(self.threads, parse_local)
     }

@@ -34,7 +34,7 @@ pub(crate) trait FramePart: Sized + Send {
 pub(crate) type FileFrames<T> = Box<dyn Iterator<Item = Result<T, ReadError>> + Send>;
 
 /// Opens one file's frames.
-pub(crate) type OpenFile<T> = Box<dyn Fn(&Path) -> Result<FileFrames<T>, ReadError> + Send>;
+pub(crate) type OpenFile<T> = Box<dyn Fn(&Path) -> Result<FileFrames<T>, ReadError> + Send + Sync>;
 
 /// True when two of the files (with their first timesteps, sorted) start at the same timestep,
 /// that is, when they are the parts of one series of snapshots.

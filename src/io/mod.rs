@@ -6,6 +6,7 @@
 //! naming the file, the 1-based line and what was expected. Non-finite numbers (`nan`, `inf`) are refused: LAMMPS
 //! prints them only when a run has blown up, and they would poison averages silently.
 
+mod ahead;
 mod ave;
 mod dump_custom;
 mod dump_local;
