@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
 use super::error::ReadError;
-use super::join::{FileFrames, OpenFile};
+use super::join::{FileFrames, FramePart, JoinedFrames, OpenFile};
 
 /// Frames a worker may read ahead in one file before the consumer takes them.
 const AHEAD_PER_FILE: usize = 2;
@@ -107,6 +107,45 @@ impl<T> Drop for FilesAhead<T> {
         self.channels.clear();
         for w in self.workers.drain(..) {
             let _ = w.join();
+        }
+    }
+}
+
+/// How a dump reader reads its files, chosen at its first frame.
+pub(crate) enum ManyFiles<T> {
+    /// One after the other through the reader's own pipeline (one file, or one thread).
+    InTurn,
+    /// The parts of snapshots written one file per processor, joined by timestep.
+    Joined(JoinedFrames<T>),
+    /// A series of files, several read at a time.
+    Ahead(FilesAhead<T>),
+}
+
+impl<T: FramePart + 'static> ManyFiles<T> {
+    /// The way to read `files` on `threads` threads; `parts` holds them with their first
+    /// timesteps when they are the parts of snapshots written per processor, and `open` makes
+    /// the one-file reader the other ways need.
+    pub(crate) fn choose(
+        parts: Option<Vec<(u64, PathBuf)>>,
+        files: &[PathBuf],
+        threads: usize,
+        open: impl FnOnce() -> OpenFile<T>,
+    ) -> Self {
+        match parts {
+            Some(parts) => ManyFiles::Joined(JoinedFrames::new(parts, threads, open())),
+            None if files.len() > 1 && threads > 1 => {
+                ManyFiles::Ahead(FilesAhead::new(files.to_vec(), threads, open()))
+            }
+            None => ManyFiles::InTurn,
+        }
+    }
+
+    /// The next frame; `None` when the reader's own pipeline reads ([`ManyFiles::InTurn`]).
+    pub(crate) fn next_frame(&mut self) -> Option<Option<Result<T, ReadError>>> {
+        match self {
+            ManyFiles::InTurn => None,
+            ManyFiles::Joined(joined) => Some(joined.next()),
+            ManyFiles::Ahead(ahead) => Some(ahead.next()),
         }
     }
 }

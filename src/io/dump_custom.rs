@@ -13,11 +13,11 @@ use std::sync::Arc;
 
 use crate::frame::{ParticleFrame, SimBox};
 
-use super::ahead::FilesAhead;
+use super::ahead::ManyFiles;
 use super::error::ReadError;
 use super::header::{Header, Section};
 use super::input::Stream;
-use super::join::{FileFrames, JoinedFrames, OpenFile, written_per_processor};
+use super::join::{FileFrames, OpenFile, written_per_processor};
 use super::pipeline::FrameState;
 use super::rows::{Kind, parse_rows};
 use super::source::{
@@ -282,12 +282,10 @@ fn parse_frame(raw: RawFrame, only: Option<&[String]>) -> Result<ParticleFrame, 
 pub struct DumpCustomReader {
     state: FrameState<ParticleFrame>,
     /// Files that hold the parts of snapshots written one file per processor, with their
-    /// first timesteps; read joined ([`JoinedFrames`], made at the first frame).
+    /// first timesteps (read joined).
     parts: Option<Vec<(u64, PathBuf)>>,
-    joined: Option<JoinedFrames<ParticleFrame>>,
-    /// A series of several files read several at a time (made at the first frame when more
-    /// than one thread is asked for).
-    ahead: Option<FilesAhead<ParticleFrame>>,
+    /// How the files are read, chosen at the first frame.
+    many: Option<ManyFiles<ParticleFrame>>,
     threads: usize,
     only: Option<Arc<[String]>>,
     files: Vec<PathBuf>,
@@ -319,8 +317,7 @@ impl DumpCustomReader {
                 Section::Atoms,
             )),
             parts: None,
-            joined: None,
-            ahead: None,
+            many: None,
             threads: 1,
             only: None,
             files: vec![PathBuf::from(name)],
@@ -346,8 +343,7 @@ impl DumpCustomReader {
         DumpCustomReader {
             state: FrameState::Ready(Splitter::new(inputs, Section::Atoms)),
             parts,
-            joined: None,
-            ahead: None,
+            many: None,
             threads: 1,
             only: None,
             files,
@@ -401,22 +397,16 @@ impl Iterator for DumpCustomReader {
     type Item = Result<ParticleFrame, ReadError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        let first = matches!(self.state, FrameState::Ready(_))
-            && self.joined.is_none()
-            && self.ahead.is_none();
-        let per_processor = self.parts.is_some();
-        let series = !per_processor && self.files.len() > 1 && self.threads > 1;
-        if first && (per_processor || series) {
-            let only = self.only.clone();
-            let open: OpenFile<ParticleFrame> = Box::new(move |path: &Path| {
+        let only = self.only.clone();
+        let one_file = || -> OpenFile<ParticleFrame> {
+            Box::new(move |path: &Path| {
                 let reader = DumpCustomReader {
                     state: FrameState::Ready(Splitter::new(
                         vec![Input::Path(path.to_path_buf())],
                         Section::Atoms,
                     )),
                     parts: None,
-                    joined: None,
-                    ahead: None,
+                    many: None,
                     threads: 1,
                     only: only.clone(),
                     files: vec![path.to_path_buf()],
@@ -424,17 +414,13 @@ impl Iterator for DumpCustomReader {
                     columns: Vec::new(),
                 };
                 Ok(Box::new(reader) as FileFrames<ParticleFrame>)
-            });
-            match self.parts.take() {
-                Some(parts) => self.joined = Some(JoinedFrames::new(parts, self.threads, open)),
-                None => self.ahead = Some(FilesAhead::new(self.files.clone(), self.threads, open)),
-            }
-        }
-        if let Some(joined) = &mut self.joined {
-            return joined.next();
-        }
-        if let Some(ahead) = &mut self.ahead {
-            return ahead.next();
+            })
+        };
+        let many = self.many.get_or_insert_with(|| {
+            ManyFiles::choose(self.parts.take(), &self.files, self.threads, one_file)
+        });
+        if let Some(frame) = many.next_frame() {
+            return frame;
         }
         let only = self.only.clone();
         self.state

@@ -7,11 +7,11 @@ use std::sync::Arc;
 
 use crate::frame::{Contact, ContactFrame, SimBox};
 
-use super::ahead::FilesAhead;
+use super::ahead::ManyFiles;
 use super::error::ReadError;
 use super::header::Section;
 use super::input::Stream;
-use super::join::{FileFrames, JoinedFrames, OpenFile, written_per_processor};
+use super::join::{FileFrames, OpenFile, written_per_processor};
 use super::local_parts::{pair_headerless, read_headerless};
 use super::pipeline::FrameState;
 use super::rows::{Kind, parse_rows};
@@ -245,15 +245,13 @@ fn parse_local(raw: RawFrame) -> Result<LocalFrame, ReadError> {
 pub struct DumpLocalReader {
     state: FrameState<LocalFrame>,
     /// Files that hold the parts of snapshots written one file per processor, with their
-    /// first timesteps; read joined ([`JoinedFrames`], made at the first frame).
+    /// first timesteps (read joined).
     parts: Option<Vec<(u64, PathBuf)>>,
     /// Files of rows without a header (ranks other than 0), each with the file whose header
     /// it shares.
     headerless: HashMap<PathBuf, PathBuf>,
-    joined: Option<JoinedFrames<LocalFrame>>,
-    /// A series of several files read several at a time (made at the first frame when more
-    /// than one thread is asked for).
-    ahead: Option<FilesAhead<LocalFrame>>,
+    /// How the files are read, chosen at the first frame.
+    many: Option<ManyFiles<LocalFrame>>,
     threads: usize,
     files: Vec<PathBuf>,
 }
@@ -291,8 +289,7 @@ impl DumpLocalReader {
             )),
             parts: None,
             headerless: HashMap::new(),
-            joined: None,
-            ahead: None,
+            many: None,
             threads: 1,
             files: vec![PathBuf::from(name)],
         }
@@ -309,8 +306,7 @@ impl DumpLocalReader {
             state: FrameState::Ready(Splitter::new(inputs, Section::Entries)),
             parts,
             headerless: HashMap::new(),
-            joined: None,
-            ahead: None,
+            many: None,
             threads: 1,
             files,
         }
@@ -352,14 +348,10 @@ impl Iterator for DumpLocalReader {
     type Item = Result<LocalFrame, ReadError>;
 
     fn next(&mut self) -> Option<Self::Item> {
-        let first = matches!(self.state, FrameState::Ready(_))
-            && self.joined.is_none()
-            && self.ahead.is_none();
-        let per_processor = self.parts.is_some();
-        let series = !per_processor && self.files.len() > 1 && self.threads > 1;
-        if first && (per_processor || series) {
-            let headerless = std::mem::take(&mut self.headerless);
-            let open: OpenFile<LocalFrame> = Box::new(move |path: &Path| {
+        let headerless = &mut self.headerless;
+        let one_file = || -> OpenFile<LocalFrame> {
+            let headerless = std::mem::take(headerless);
+            Box::new(move |path: &Path| {
                 Ok(match headerless.get(path) {
                     Some(partner) => {
                         let part = read_headerless(path, partner).and_then(parse_local);
@@ -367,17 +359,13 @@ impl Iterator for DumpLocalReader {
                     }
                     None => Box::new(DumpLocalReader::from_files(vec![(0, path.to_path_buf())])),
                 })
-            });
-            match self.parts.take() {
-                Some(parts) => self.joined = Some(JoinedFrames::new(parts, self.threads, open)),
-                None => self.ahead = Some(FilesAhead::new(self.files.clone(), self.threads, open)),
-            }
-        }
-        if let Some(joined) = &mut self.joined {
-            return joined.next();
-        }
-        if let Some(ahead) = &mut self.ahead {
-            return ahead.next();
+            })
+        };
+        let many = self.many.get_or_insert_with(|| {
+            ManyFiles::choose(self.parts.take(), &self.files, self.threads, one_file)
+        });
+        if let Some(frame) = many.next_frame() {
+            return frame;
         }
         self.state.next_frame(self.threads, parse_local)
     }
