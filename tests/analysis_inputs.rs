@@ -246,15 +246,12 @@ fn runs_with_and_without_contact_stress_are_not_averaged() {
         reorder_columns(&text, "ATOMS", |n| (6..n).collect()),
     )
     .unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
-        .arg("--dumps")
-        .args([particles, contacts, bare.join("trajectory.lammpstrj")])
-        .args(["--quiet", "--figures", "none", "--out"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success(), "averaged: {stderr}");
+    let bare_particles = bare.join("trajectory.lammpstrj");
+    let stderr = refused(&[
+        particles.as_os_str(),
+        contacts.as_os_str(),
+        bare_particles.as_os_str(),
+    ]);
     assert!(
         stderr.contains("bare_run") && stderr.contains("no contact stress"),
         "{stderr}"
@@ -281,15 +278,7 @@ fn frames_that_miss_the_steady_window_are_refused_with_both_time_ranges() {
         std::fs::copy(f, &to).unwrap();
         copies.push(to);
     }
-    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
-        .arg("--dumps")
-        .args(&copies)
-        .args(["--quiet", "--figures", "none", "--out"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
+    let err = refused(&copies.iter().map(|c| c.as_os_str()).collect::<Vec<_>>());
     assert!(
         err.contains("the steady discharge is t = 0.206 .. 0.2325 s")
             && err.contains(&format!("0 of the {} dumped frames", late.len())),
@@ -320,15 +309,7 @@ fn dumps_in_si_units_are_refused_by_the_grain_size() {
         w.write_frame(&f).unwrap();
     }
     w.finish().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
-        .arg("--dumps")
-        .arg(&path)
-        .args(["--quiet", "--figures", "none", "--out"])
-        .arg(dir.path().join("out"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
+    let err = refused(&[path.as_os_str()]);
     assert!(
         err.contains("the grains' mean radius is") && err.contains("not in CGS units"),
         "{err}"
