@@ -8,6 +8,7 @@
 //! fits, theory against data) and [`output`] (tables and JSON).
 
 pub mod chute;
+pub mod closure;
 pub mod discover;
 mod main_job;
 pub mod output;
@@ -27,7 +28,7 @@ use crate::fit::{
     CentralRegion, I_MIN, exit_stress_fraction, fit_stress_ratio, fit_velocity_constant,
 };
 use crate::scene::HopperScene;
-use crate::theory::mu_i::{MuIModel, OdeOptions};
+use crate::theory::mu_i::OdeOptions;
 use crate::theory::rheology::{LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction};
 use crate::theory::savage::SavageModel;
 pub use discover::{RunFiles, discover};
@@ -455,8 +456,6 @@ fn stress_fits(
     scene: &HopperScene,
     r2: f64,
 ) -> Vec<TheoryRow> {
-    let d_p = scene.particles.d_p;
-    let rho_p = scene.particles.rho_p;
     let r1 = scene.geometry.r1();
     let m = &avg.mean;
     let mut theory = Vec::new();
@@ -525,7 +524,7 @@ fn stress_fits(
         let model = LinearFriction::new(mu_s, a)
             .and_then(|law| {
                 let sf = SolidFraction::new(phi0, c.max(0.0), PHI_MIN_DEFAULT.min(phi0))?;
-                MuIModel::new(MuILaw::Linear(law), sf, rho_p, d_p, scene.g, a_fit, r1, r2)
+                scene.mu_i_model(MuILaw::Linear(law), sf, a_fit, r2)
             })
             .and_then(|model| model.solve(&radii, &OdeOptions::default()));
         match model {

@@ -7,6 +7,9 @@ use anyhow::Result;
 use clap::Args;
 
 use super::SceneArgs;
+use crate::analysis::closure::compare_closures;
+use crate::analysis::{AnalysisOptions, RunOptions, StudyOptions, analyse_studies};
+use crate::theory::exit_closure::ClosureOptions;
 use super::theory::{MethodArg, MuIArgs, TheoryCommand, VariantArg};
 use crate::theory::correlation::{VelocityCorrelation, mass_flow_rate};
 use crate::theory::rheology::PHI_MIN_DEFAULT;
@@ -41,10 +44,17 @@ pub struct PredictArgs {
     /// Write the profile as CSV or Parquet.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Instead of one system: measure every exit closure, leave-one-out, on the systems of
+    /// these study folders (as `table2 --runs` reads them), against their fitted A.
+    #[arg(long, value_name = "DIR", num_args = 1..)]
+    pub compare: Vec<PathBuf>,
 }
 
 /// Runs `predict`.
 pub fn run(p: PredictArgs) -> Result<()> {
+    if !p.compare.is_empty() {
+        return compare(&p);
+    }
     let scene = p.scene.resolve(None)?;
     let g = &scene.geometry;
     let a = VelocityCorrelation::paper().predict_a(
@@ -83,4 +93,59 @@ pub fn run(p: PredictArgs) -> Result<()> {
         json: p.json,
         out: p.out,
     })))
+}
+
+/// `predict --compare DIR...`: every closure against every analysed system's fitted A.
+fn compare(p: &PredictArgs) -> Result<()> {
+    let study = analyse_studies(
+        &p.compare,
+        &StudyOptions {
+            run: RunOptions {
+                analysis: AnalysisOptions::default(),
+                threads: 0,
+                progress: false,
+            },
+            progress: !p.json,
+            fail_fast: false,
+        },
+    )?;
+    let cmp = compare_closures(&study, &ClosureOptions::default())?;
+    if p.json {
+        println!("{}", serde_json::to_string_pretty(&cmp)?);
+        return Ok(());
+    }
+    let pct = |x: Option<f64>| x.map_or("-".to_string(), |e| format!("{:+.1}", 100.0 * e));
+    let mut head = vec!["system".to_string(), "A_DEM".into(), "Eq. 29".into(), "Eq. 8".into()];
+    head.extend(
+        cmp.columns
+            .iter()
+            .map(|c| format!("{} ({})", c.closure, c.rheology.name())),
+    );
+    println!("| {} |", head.join(" | "));
+    println!("|{}", "---|".repeat(head.len()));
+    for (i, name) in cmp.systems.iter().enumerate() {
+        let a = cmp.a_dem[i];
+        let mut row = vec![
+            name.clone(),
+            format!("{a:.2}"),
+            pct(Some(cmp.a_eq29[i] / a - 1.0)),
+            pct(cmp.a_savage[i].map(|s| s / a - 1.0)),
+        ];
+        row.extend(cmp.columns.iter().map(|c| {
+            let r = &c.rows[i];
+            format!("{} ({:.3})", pct(r.rel_error), r.constant)
+        }));
+        println!("| {} |", row.join(" | "));
+    }
+    for c in &cmp.columns {
+        println!(
+            "{} ({}): max |error| {:.1} %, RMS {:.1} %, {} without a prediction",
+            c.closure,
+            c.rheology.name(),
+            100.0 * c.max_abs_error,
+            100.0 * c.rms_error,
+            c.failed
+        );
+    }
+    Ok(())
 }

@@ -10,6 +10,7 @@
 
 mod correlation;
 pub mod discharge;
+pub mod exit_closure;
 mod error;
 mod exit;
 pub mod inclined_plane;

@@ -6,7 +6,7 @@ use super::geometry::WedgeGeometry;
 use super::particles::ParticleParams;
 use super::protocol::{Protocol, Scale};
 use crate::theory::correlation::VelocityCorrelation;
-use crate::theory::{SavageModel, TheoryError};
+use crate::theory::{MuILaw, MuIModel, SavageModel, SolidFraction, TheoryError};
 
 /// A complete wedge-hopper run: geometry, grains, contacts, walls, time step and protocol.
 /// This is the file `hopper-fit deck` writes next to a deck and the native DEM reads.
@@ -78,6 +78,28 @@ impl HopperScene {
         SavageModel::new(k, self.savage_exit_radius(), self.geometry.r2, rho, self.g)
     }
 
+    /// The mu-I model (Eq. 18) of this hopper for a rheology (`law`, Eq. 26 or 28;
+    /// `solid_fraction`, Eq. 27), velocity constant `a` (cm^2/s) and free-surface radius `r2`
+    /// (cm; measured in a run, else the scene's), its exit at the orifice radius r1.
+    pub fn mu_i_model(
+        &self,
+        law: MuILaw,
+        solid_fraction: SolidFraction,
+        a: f64,
+        r2: f64,
+    ) -> Result<MuIModel, TheoryError> {
+        MuIModel::new(
+            law,
+            solid_fraction,
+            self.particles.rho_p,
+            self.particles.d_p,
+            self.g,
+            a,
+            self.geometry.r1(),
+            r2,
+        )
+    }
+
     /// Mean particle mass (g).
     pub fn mean_mass(&self) -> f64 {
         self.particles.mean_diameter_mass()
@@ -93,18 +115,23 @@ impl HopperScene {
         self.contact.restitution(0.5 * self.mean_mass())
     }
 
-    /// Radius r2' (cm) to which the settled bed is cut before the orifice opens, so that the
-    /// free surface is near r2 when collection starts: the bulk volume drained during the
-    /// start-up, A theta_w L_y t, is added back, r2'^2 = r2^2 + 2 A t, with A from the paper's
-    /// correlation (Eq. 29).
-    pub fn cut_radius(&self) -> f64 {
-        let a = VelocityCorrelation::paper().predict_a(
+    /// A (cm^2/s) of the paper's correlation (Eq. 29, its own constants) for this hopper.
+    pub fn correlation_velocity_constant(&self) -> f64 {
+        VelocityCorrelation::paper().predict_a(
             self.g,
             self.geometry.r1(),
             self.particles.d_p,
             self.geometry.r2,
             self.contact.mu_p,
-        );
+        )
+    }
+
+    /// Radius r2' (cm) to which the settled bed is cut before the orifice opens, so that the
+    /// free surface is near r2 when collection starts: the bulk volume drained during the
+    /// start-up, A theta_w L_y t, is added back, r2'^2 = r2^2 + 2 A t, with A from the paper's
+    /// correlation (Eq. 29).
+    pub fn cut_radius(&self) -> f64 {
+        let a = self.correlation_velocity_constant();
         (self.geometry.r2.powi(2) + 2.0 * a.max(0.0) * self.protocol.startup_s).sqrt()
     }
 

@@ -49,6 +49,14 @@ pub enum TheoryError {
         /// The stress there (dyn/cm^2).
         sigma_rr: f64,
     },
+    /// An exit closure found no single A meeting its condition.
+    #[error("closing the mu-I model with {closure}: {message}")]
+    Closure {
+        /// The condition, with its parameters.
+        closure: String,
+        /// Why, with the values of A tried.
+        message: String,
+    },
     /// A scalar root (pressure from sigma_rr, or the self-consistent Eq. 19) was not found.
     #[error("root finding failed at r = {r} cm: {message}")]
     Root {

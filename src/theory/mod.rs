@@ -3,6 +3,7 @@
 
 pub mod correlation;
 pub mod error;
+pub mod exit_closure;
 mod grid;
 pub mod mu_i;
 pub mod mu_i_approx;
@@ -11,6 +12,7 @@ pub mod savage;
 pub mod table_two;
 
 pub use error::TheoryError;
+pub use exit_closure::{ClosedFlow, ClosureOptions, ExitCondition, close_at_exit};
 pub use grid::radial_grid;
 pub use mu_i::{MuIModel, MuISolution, OdeMethod, OdeOptions, ProfilePoint, SolveStats};
 pub use rheology::{FrictionLaw, JopFriction, LinearFriction, MuILaw, SolidFraction};

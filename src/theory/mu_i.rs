@@ -282,6 +282,41 @@ impl MuIModel {
     /// order, each in [r1, r2]). Integrator failures and a tensile stress (A too large for
     /// the geometry) are errors.
     pub fn solve(&self, radii: &[f64], opts: &OdeOptions) -> Result<MuISolution, TheoryError> {
+        let (sigma, stats) = self.integrate(radii, opts, false)?;
+        let points = radii
+            .iter()
+            .zip(&sigma)
+            .map(|(&r, &sig)| {
+                if r == self.r2 {
+                    self.local_state(r, 0.0)
+                } else {
+                    self.local_state(r, sig)
+                }
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(MuISolution { points, stats })
+    }
+
+    /// sigma_rr (dyn/cm^2) at `radii` (each in [r1, r2]) of Eq. 18 integrated from the free
+    /// surface, signed: where the 1-D model's stress reaches zero, the integration goes on
+    /// instead of stopping, the closure reading the negative stress as zero (the grains carry
+    /// no stress and fall under the net body force). Each value is then a continuous function
+    /// of A that changes sign where the model's zero-stress point crosses its radius, which is
+    /// what an exit condition needs for a bracketed root.
+    pub fn signed_sigma_rr(
+        &self,
+        radii: &[f64],
+        opts: &OdeOptions,
+    ) -> Result<(Vec<f64>, SolveStats), TheoryError> {
+        self.integrate(radii, opts, true)
+    }
+
+    fn integrate(
+        &self,
+        radii: &[f64],
+        opts: &OdeOptions,
+        allow_tensile: bool,
+    ) -> Result<(Vec<f64>, SolveStats), TheoryError> {
         for &r in radii {
             self.check_radius(r)?;
         }
@@ -309,7 +344,7 @@ impl MuIModel {
         for &idx in &order {
             let s_end = self.r2 - radii[idx];
             if s_end > s {
-                let seg = self.segment(s, s_end, y, h, opts, atol)?;
+                let seg = self.segment(s, s_end, y, h, opts, atol, allow_tensile)?;
                 stats.add(seg.stats);
                 y = seg.sigma_rr;
                 h = seg.next_step;
@@ -317,20 +352,10 @@ impl MuIModel {
             }
             sigma[idx] = y;
         }
-        let points = radii
-            .iter()
-            .zip(&sigma)
-            .map(|(&r, &sig)| {
-                if r == self.r2 {
-                    self.local_state(r, 0.0)
-                } else {
-                    self.local_state(r, sig)
-                }
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(MuISolution { points, stats })
+        Ok((sigma, stats))
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn segment(
         &self,
         s0: f64,
@@ -339,13 +364,18 @@ impl MuIModel {
         h0: f64,
         opts: &OdeOptions,
         atol: f64,
+        allow_tensile: bool,
     ) -> Result<Segment, TheoryError> {
         let failure = RefCell::new(None);
         let tensile = Cell::new(None);
         let rhs = Rhs {
             model: self,
             failure: &failure,
-            tensile_below: -10.0 * atol,
+            tensile_below: if allow_tensile {
+                f64::NEG_INFINITY
+            } else {
+                -10.0 * atol
+            },
             tensile: &tensile,
         };
         let y = Vector2::new(y0, s0);

@@ -1,0 +1,171 @@
+//! The exit closures of the mu-I model measured on a study: every analysed system's fitted A
+//! against the A each closure predicts for it (leave-one-out, [`crate::fit::exit_closure`]),
+//! with each source of the rheology, beside Eq. 29 and Savage's Eq. 8.
+
+use anyhow::{Result, anyhow};
+use serde::Serialize;
+
+use super::study::{Study, SystemResult};
+use crate::fit::exit_closure::{
+    ClosureCase, ExitLength, LooPrediction, error_summary, leave_one_out_exit_radius,
+    leave_one_out_fraction_law,
+};
+use crate::theory::exit_closure::ClosureOptions;
+use crate::theory::rheology::{
+    JopFriction, LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction,
+};
+
+/// Where the mu-I rheology of a prediction comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RheologySource {
+    /// The hopper run's own fits of Eqs. 26-27 (`fits.json`): a consistency check, not a
+    /// prediction.
+    Hopper,
+    /// The paper's inclined-plane constants for every system: Eq. 28 (mu_s 0.364, mu_m 0.968,
+    /// I0 0.875) and Eq. 27 with phi0 0.60, c 0.3.
+    Paper,
+}
+
+impl RheologySource {
+    /// Every source, in the order of the tables.
+    pub const ALL: [RheologySource; 2] = [RheologySource::Hopper, RheologySource::Paper];
+
+    /// Its name in tables and JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            RheologySource::Hopper => "hopper",
+            RheologySource::Paper => "paper",
+        }
+    }
+}
+
+/// The paper's solid-fraction law for the paper rheology (Eq. 27: phi0, c).
+pub const PAPER_SOLID_FRACTION: (f64, f64) = (0.60, 0.3);
+
+/// `system` as a closure case with the rheology of `source`.
+pub fn closure_case(system: &SystemResult, source: RheologySource) -> Result<ClosureCase> {
+    let s = &system.analysis.summary;
+    let scene = &system.scene;
+    let a_dem = s
+        .a_fitted
+        .ok_or_else(|| anyhow!("{}: no fitted A", system.name))?;
+    let (law, solid_fraction) = match source {
+        RheologySource::Hopper => {
+            let (Some(mu_s), Some(a), Some(phi0), Some(c)) = (s.mu_s, s.a, s.phi0, s.c) else {
+                return Err(anyhow!(
+                    "{}: its run has no fit of Eqs. 26-27 (mu_s, a, phi0, c)",
+                    system.name
+                ));
+            };
+            (
+                MuILaw::Linear(LinearFriction::new(mu_s, a)?),
+                SolidFraction::new(phi0, c.max(0.0), PHI_MIN_DEFAULT.min(phi0))?,
+            )
+        }
+        RheologySource::Paper => {
+            let (phi0, c) = PAPER_SOLID_FRACTION;
+            (
+                MuILaw::Jop(JopFriction::paper()),
+                SolidFraction::new(phi0, c, PHI_MIN_DEFAULT)?,
+            )
+        }
+    };
+    Ok(ClosureCase {
+        name: system.name.clone(),
+        model: scene.mu_i_model(law, solid_fraction, a_dem, s.r2_cm)?,
+        d_p: scene.particles.d_p,
+        d0: scene.geometry.d0,
+        mu_p: scene.contact.mu_p,
+        a_dem,
+        exit_fraction: s.exit_stress_fraction,
+    })
+}
+
+/// One closure with one rheology source over the study.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClosureColumn {
+    /// The closure: `effective_exit_<length>` or `fraction_law`.
+    pub closure: String,
+    /// The rheology source.
+    pub rheology: RheologySource,
+    /// One row per system with a fitted A, in the study's order.
+    pub rows: Vec<LooPrediction>,
+    /// Largest |relative error| of A.
+    pub max_abs_error: f64,
+    /// RMS relative error of A.
+    pub rms_error: f64,
+    /// Systems with no prediction.
+    pub failed: usize,
+}
+
+/// Every closure measured on a study.
+#[derive(Debug, Clone, Serialize)]
+pub struct ClosureComparison {
+    /// The systems, in order.
+    pub systems: Vec<String>,
+    /// Their fitted A (cm^2/s).
+    #[serde(rename = "A_dem")]
+    pub a_dem: Vec<f64>,
+    /// Eq. 29 with the paper's constants (cm^2/s).
+    #[serde(rename = "A_eq29")]
+    pub a_eq29: Vec<f64>,
+    /// Savage's Eq. 8 with the run's fitted k, where it has one (cm^2/s).
+    #[serde(rename = "A_savage")]
+    pub a_savage: Vec<Option<f64>>,
+    /// The closures.
+    pub columns: Vec<ClosureColumn>,
+}
+
+/// Measures every closure with every rheology source on the systems of `study` that have a
+/// fitted A.
+pub fn compare_closures(study: &Study, opts: &ClosureOptions) -> Result<ClosureComparison> {
+    let systems: Vec<&SystemResult> = study
+        .systems
+        .iter()
+        .filter(|s| s.analysis.summary.a_fitted.is_some())
+        .collect();
+    let mut columns = Vec::new();
+    for source in RheologySource::ALL {
+        let cases: Vec<ClosureCase> = systems
+            .iter()
+            .map(|s| closure_case(s, source))
+            .collect::<Result<_>>()?;
+        for length in ExitLength::ALL {
+            let rows = leave_one_out_exit_radius(&cases, length, opts)?;
+            columns.push(column(
+                format!("effective_exit_{}", length.symbol()),
+                source,
+                rows,
+            ));
+        }
+        if let Ok(rows) = leave_one_out_fraction_law(&cases, opts) {
+            columns.push(column("fraction_law".into(), source, rows));
+        }
+    }
+    Ok(ClosureComparison {
+        systems: systems.iter().map(|s| s.name.clone()).collect(),
+        a_dem: systems
+            .iter()
+            .map(|s| s.analysis.summary.a_fitted.unwrap_or(f64::NAN))
+            .collect(),
+        a_eq29: systems
+            .iter()
+            .map(|s| s.scene.correlation_velocity_constant())
+            .collect(),
+        a_savage: systems.iter().map(|s| s.analysis.summary.a_savage).collect(),
+        columns,
+    })
+}
+
+fn column(closure: String, rheology: RheologySource, rows: Vec<LooPrediction>) -> ClosureColumn {
+    let (max_abs_error, rms_error, failed) = error_summary(&rows);
+    ClosureColumn {
+        closure,
+        rheology,
+        rows,
+        max_abs_error,
+        rms_error,
+        failed,
+    }
+}

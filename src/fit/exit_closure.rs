@@ -1,0 +1,314 @@
+//! The constants of the exit closures ([`crate::theory::exit_closure`]) fitted over many
+//! systems with leave-one-out cross-validation, so that no system's prediction uses its own
+//! run:
+//! - the effective exit radius r_e = r1 + lambda x, x one of d_p, d0 or r1: each system with a
+//!   fitted A gives its own lambda (where the model with that A has sigma_rr = 0); the lambda
+//!   used for system i is the mean over the others;
+//! - the exit-stress fraction of Fig. 7 as a linear law in d0/d_p and mu_p, fitted to the other
+//!   systems' measured fractions.
+
+use serde::Serialize;
+
+use super::FitError;
+use super::linear::least_squares;
+use crate::theory::exit_closure::{
+    ClosedFlow, ClosureOptions, ExitCondition, close_at_exit, zero_stress_radius,
+};
+use crate::theory::{MuIModel, TheoryError};
+
+/// The length that scales the shift of the effective exit radius.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ExitLength {
+    /// The particle diameter d_p (Beverloo's empty annulus).
+    ParticleDiameter,
+    /// The orifice width d0.
+    OrificeWidth,
+    /// The exit radius r1 itself.
+    ExitRadius,
+}
+
+impl ExitLength {
+    /// Every choice, in the order of the tables.
+    pub const ALL: [ExitLength; 3] = [
+        ExitLength::ParticleDiameter,
+        ExitLength::OrificeWidth,
+        ExitLength::ExitRadius,
+    ];
+
+    /// Its symbol in tables (d_p, d0, r1).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            ExitLength::ParticleDiameter => "d_p",
+            ExitLength::OrificeWidth => "d0",
+            ExitLength::ExitRadius => "r1",
+        }
+    }
+}
+
+/// One system as the closures see it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClosureCase {
+    /// The system's name.
+    pub name: String,
+    /// Its mu-I model: geometry, grains and rheology (the model's A is not used).
+    pub model: MuIModel,
+    /// Particle diameter d_p (cm).
+    pub d_p: f64,
+    /// Orifice width d0 (cm).
+    pub d0: f64,
+    /// Particle friction mu_p.
+    pub mu_p: f64,
+    /// The A fitted to its run (cm^2/s), the quantity predicted.
+    pub a_dem: f64,
+    /// Its measured exit-stress fraction (Fig. 7), where the run has one.
+    pub exit_fraction: Option<f64>,
+}
+
+impl ClosureCase {
+    /// The length `x` of `length` for this system (cm).
+    pub fn length(&self, length: ExitLength) -> f64 {
+        match length {
+            ExitLength::ParticleDiameter => self.d_p,
+            ExitLength::OrificeWidth => self.d0,
+            ExitLength::ExitRadius => self.model.r1,
+        }
+    }
+
+    /// lambda of r_e = r1 + lambda x at which this system's own fitted A meets sigma_rr = 0.
+    pub fn own_lambda(
+        &self,
+        length: ExitLength,
+        opts: &ClosureOptions,
+    ) -> Result<f64, TheoryError> {
+        let flowing = MuIModel {
+            velocity_constant: self.a_dem,
+            ..self.model
+        };
+        let r_e = zero_stress_radius(&flowing, opts)?;
+        Ok((r_e - self.model.r1) / self.length(length))
+    }
+
+    /// The closed flow for the effective exit radius r1 + lambda x.
+    pub fn close_with_lambda(
+        &self,
+        lambda: f64,
+        length: ExitLength,
+        opts: &ClosureOptions,
+    ) -> Result<ClosedFlow, TheoryError> {
+        let r_e = self.model.r1 + lambda * self.length(length);
+        close_at_exit(&self.model, ExitCondition::ZeroStressAt { r_e }, opts)
+    }
+}
+
+/// One system's prediction in a leave-one-out comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LooPrediction {
+    /// The system.
+    pub name: String,
+    /// The closure's constant used for it, fitted without it (lambda, or the predicted exit
+    /// fraction).
+    pub constant: f64,
+    /// Predicted A (cm^2/s), or the reason there is none.
+    #[serde(rename = "A_predicted")]
+    pub a_predicted: Option<f64>,
+    /// The A fitted to its run (cm^2/s).
+    #[serde(rename = "A_dem")]
+    pub a_dem: f64,
+    /// (predicted - DEM) / DEM.
+    pub rel_error: Option<f64>,
+    /// The model's exit density with the predicted A (g/cm^3).
+    pub rho_exit: Option<f64>,
+    /// Why no prediction was made.
+    pub error: Option<String>,
+}
+
+impl LooPrediction {
+    fn new(case: &ClosureCase, constant: f64, flow: Result<ClosedFlow, TheoryError>) -> Self {
+        match flow {
+            Ok(f) => Self {
+                name: case.name.clone(),
+                constant,
+                a_predicted: Some(f.velocity_constant),
+                a_dem: case.a_dem,
+                rel_error: Some(f.velocity_constant / case.a_dem - 1.0),
+                rho_exit: Some(f.rho_exit),
+                error: None,
+            },
+            Err(e) => Self {
+                name: case.name.clone(),
+                constant,
+                a_predicted: None,
+                a_dem: case.a_dem,
+                rel_error: None,
+                rho_exit: None,
+                error: Some(e.to_string()),
+            },
+        }
+    }
+}
+
+/// Each system's own lambda for `length`, in the order of `cases`.
+pub fn own_lambdas(
+    cases: &[ClosureCase],
+    length: ExitLength,
+    opts: &ClosureOptions,
+) -> Vec<Result<f64, TheoryError>> {
+    cases.iter().map(|c| c.own_lambda(length, opts)).collect()
+}
+
+/// The effective-exit closure, leave-one-out: system i is predicted with the mean of the
+/// other systems' own lambdas. Needs at least two systems with a lambda.
+pub fn leave_one_out_exit_radius(
+    cases: &[ClosureCase],
+    length: ExitLength,
+    opts: &ClosureOptions,
+) -> Result<Vec<LooPrediction>, FitError> {
+    let lambdas = own_lambdas(cases, length, opts);
+    let ok: Vec<(usize, f64)> = lambdas
+        .iter()
+        .enumerate()
+        .filter_map(|(i, l)| l.as_ref().ok().map(|&l| (i, l)))
+        .collect();
+    if ok.len() < 2 {
+        return Err(FitError::TooFewPoints {
+            what: "effective exit radius (leave-one-out)",
+            need: 2,
+            got: ok.len(),
+            hint: ": a system counts where its fitted A gives a zero-stress radius".into(),
+        });
+    }
+    Ok(cases
+        .iter()
+        .enumerate()
+        .map(|(i, case)| {
+            let others: Vec<f64> = ok.iter().filter(|(j, _)| *j != i).map(|p| p.1).collect();
+            let lambda = others.iter().sum::<f64>() / others.len() as f64;
+            LooPrediction::new(case, lambda, case.close_with_lambda(lambda, length, opts))
+        })
+        .collect())
+}
+
+/// The fraction law of Fig. 7, leave-one-out: the exit fraction of system i from a linear law
+/// f = c0 + c1 d0/d_p + c2 mu_p fitted to the others' measured fractions, then A from
+/// [`ExitCondition::ExitFraction`].
+pub fn leave_one_out_fraction_law(
+    cases: &[ClosureCase],
+    opts: &ClosureOptions,
+) -> Result<Vec<LooPrediction>, FitError> {
+    let with: Vec<usize> = (0..cases.len())
+        .filter(|&i| cases[i].exit_fraction.is_some_and(f64::is_finite))
+        .collect();
+    if with.len() < 5 {
+        return Err(FitError::TooFewPoints {
+            what: "exit-fraction law (leave-one-out)",
+            need: 5,
+            got: with.len(),
+            hint: ": a system counts where its run measured the exit-stress fraction".into(),
+        });
+    }
+    let row = |c: &ClosureCase| [1.0, c.d0 / c.d_p, c.mu_p];
+    let mut out = Vec::with_capacity(cases.len());
+    for (i, case) in cases.iter().enumerate() {
+        let train: Vec<usize> = with.iter().copied().filter(|&j| j != i).collect();
+        let design: Vec<f64> = train.iter().flat_map(|&j| row(&cases[j])).collect();
+        let y: Vec<f64> = train
+            .iter()
+            .map(|&j| cases[j].exit_fraction.unwrap_or(f64::NAN))
+            .collect();
+        let fit = least_squares("exit-fraction law (Fig. 7)", &design, 3, &y, None)?;
+        let x = row(case);
+        let fraction: f64 = (0..3).map(|k| fit.param(k).0 * x[k]).sum();
+        let flow = close_at_exit(
+            &case.model,
+            ExitCondition::ExitFraction {
+                fraction: fraction.clamp(0.0, 0.99),
+            },
+            opts,
+        );
+        out.push(LooPrediction::new(case, fraction, flow));
+    }
+    Ok(out)
+}
+
+/// Largest and root-mean-square |relative error| of the predictions that were made, and how
+/// many were not.
+pub fn error_summary(rows: &[LooPrediction]) -> (f64, f64, usize) {
+    let e: Vec<f64> = rows.iter().filter_map(|r| r.rel_error).collect();
+    let max = e.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len().max(1) as f64).sqrt();
+    (max, rms, rows.len() - e.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::theory::rheology::{LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction};
+
+    /// A wedge of full angle 30 degrees with orifice `d0` (cm), the base-case rheology.
+    fn case(name: &str, d0: f64, mu_p: f64) -> ClosureCase {
+        let r1 = d0 / (2.0 * 15f64.to_radians().sin());
+        let model = MuIModel::new(
+            MuILaw::Linear(LinearFriction::new(0.36, 0.7).unwrap()),
+            SolidFraction::new(0.60, 0.3, PHI_MIN_DEFAULT).unwrap(),
+            2.5,
+            0.1,
+            981.0,
+            0.0,
+            r1,
+            r1 + 10.0,
+        )
+        .unwrap();
+        ClosureCase {
+            name: name.into(),
+            model,
+            d_p: 0.1,
+            d0,
+            mu_p,
+            a_dem: f64::NAN,
+            exit_fraction: None,
+        }
+    }
+
+    /// Systems whose "DEM" A is the closure's own with one lambda: leave-one-out gives each
+    /// of them back to the root's tolerance, and each system's own lambda is that lambda.
+    #[test]
+    fn one_shared_lambda_is_recovered_by_leave_one_out() {
+        let o = ClosureOptions::default();
+        let lambda = -1.3;
+        let cases: Vec<ClosureCase> = [("a", 0.6, 0.5), ("b", 0.8, 0.5), ("c", 1.2, 0.5)]
+            .into_iter()
+            .map(|(n, d0, mu_p)| {
+                let mut c = case(n, d0, mu_p);
+                c.a_dem = c
+                    .close_with_lambda(lambda, ExitLength::ParticleDiameter, &o)
+                    .unwrap()
+                    .velocity_constant;
+                c
+            })
+            .collect();
+        for l in own_lambdas(&cases, ExitLength::ParticleDiameter, &o) {
+            assert!((l.unwrap() - lambda).abs() < 1e-6);
+        }
+        let rows = leave_one_out_exit_radius(&cases, ExitLength::ParticleDiameter, &o).unwrap();
+        for r in &rows {
+            assert!(r.rel_error.unwrap().abs() < 1e-7, "{r:?}");
+            assert!((r.constant - lambda).abs() < 1e-6);
+        }
+        let (max, rms, failed) = error_summary(&rows);
+        assert!(max < 1e-7 && rms <= max && failed == 0);
+        // Larger orifices drain faster at the same lambda.
+        assert!(cases[0].a_dem < cases[1].a_dem && cases[1].a_dem < cases[2].a_dem);
+    }
+
+    #[test]
+    fn too_few_systems_are_refused() {
+        let o = ClosureOptions::default();
+        let mut c = case("a", 0.8, 0.5);
+        c.a_dem = 100.0;
+        let e = leave_one_out_exit_radius(&[c.clone()], ExitLength::OrificeWidth, &o).unwrap_err();
+        assert!(e.to_string().contains("too few"), "{e}");
+        let e = leave_one_out_fraction_law(&[c], &o).unwrap_err();
+        assert!(e.to_string().contains("exit-fraction"), "{e}");
+    }
+}
