@@ -35,7 +35,7 @@
 //! // The main job on its dumps (or on LAMMPS's), its tables and fits.json, then its figures.
 //! let options = MainJobOptions { out: Some("out/S2".into()), ..Default::default() };
 //! let job = analysis::run(&["run/S2/1/dumps".to_string()], None, &options)?;
-//! println!("A = {:?} cm^2/s", job.analysis.summary.a_fitted);
+//! println!("A = {:?} cm^2/s", job.analysis.summary.a_fitted.map(|a| a.value));
 //! write_system_figures(&job.analysis, &job.scene, Path::new("out/S2/figures"), &[Format::Png])?;
 //!
 //! // A study of many systems, its Table II and figures as one report folder.

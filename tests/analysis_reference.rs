@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use hopper_fit::analysis::{AnalysisOptions, RunOptions, analyse, analyse_run, discover};
+use hopper_fit::analysis::{AnalysisOptions, Estimate, RunOptions, analyse, analyse_run, discover};
 use hopper_fit::fit::CentralRegion;
 use hopper_fit::scene::HopperScene;
 
@@ -31,10 +31,10 @@ fn savage_assumptions_hold_on_the_lammps_reference_run() {
     eprintln!("{}", serde_json::to_string_pretty(s).unwrap());
     // v_r = -A/r in the central region.
     assert!(s.a_r_squared.unwrap() > 0.98, "R^2 = {:?}", s.a_r_squared);
-    assert!(s.a_fitted.unwrap() > 0.0);
+    assert!(s.a_fitted.unwrap().value > 0.0);
     // k flat there.
     assert_eq!(s.k_flat, Some(true));
-    let k = s.k_fitted.unwrap();
+    let k = s.k_fitted.unwrap().value;
     assert!((1.5..3.0).contains(&k), "k = {k}");
     // sigma_rr peaks at intermediate r, with a non-zero exit stress.
     let p = &a.profile.as_ref().unwrap().mean;
@@ -51,7 +51,7 @@ fn savage_assumptions_hold_on_the_lammps_reference_run() {
         "max of sigma_rr at r = {}",
         p.r[imax]
     );
-    let f = s.exit_stress_fraction.unwrap();
+    let Estimate { value: f, se: fse } = s.exit_stress_fraction.unwrap();
     assert!(f > 0.05 && f < 0.9, "exit stress fraction {f}");
     // One run: the per-bin errors come from its time blocks, and say so.
     let avg = a.profile.as_ref().unwrap();
@@ -67,7 +67,7 @@ fn savage_assumptions_hold_on_the_lammps_reference_run() {
         s.profile_se_source
     );
     assert!(avg.se.sigma_rr[imax] > 0.0 && avg.se.sigma_rr[imax] < 0.2 * p.sigma_rr[imax]);
-    let fse = s.exit_stress_fraction_se.unwrap();
+    let fse = fse.unwrap();
     assert!(
         fse.is_finite() && fse > 0.0 && fse < f,
         "exit fraction se {fse}"
@@ -78,9 +78,10 @@ fn savage_assumptions_hold_on_the_lammps_reference_run() {
     // which the steady window keeps 7 (the run of 2026-12-15; 17 of 17 in the run before the
     // deletion moved to the orifice plane).
     assert!(s.frames_used >= 5 && s.static_frames_used >= 1);
-    assert!(s.mdot_g_per_s.unwrap() > 0.0 && s.mdot_se.unwrap() > 0.0);
+    let mdot = s.mdot_g_per_s.unwrap();
+    assert!(mdot.value > 0.0 && mdot.se.unwrap() > 0.0);
     // Savage with the fitted k overpredicts A (the paper: by 36-100 %).
-    assert!(s.a_savage.unwrap() > s.a_fitted.unwrap());
+    assert!(s.a_savage.unwrap() > s.a_fitted.unwrap().value);
 }
 
 #[test]
@@ -160,7 +161,9 @@ fn the_documented_numbers_of_the_reference_run() {
     let a = analysis();
     let s = &a.summary;
     let f = |x: Option<f64>, digits: usize| format!("{:.*}", digits, x.unwrap());
-    let pm = |x: Option<f64>, se: Option<f64>, digits: usize| {
+    let v = |e: Option<Estimate>, digits: usize| f(e.map(|e| e.value), digits);
+    let pm = |e: Option<Estimate>, digits: usize| {
+        let (x, se) = Estimate::split(e);
         format!("{} +- {}", f(x, digits), f(se, digits))
     };
     let doc =
@@ -168,25 +171,22 @@ fn the_documented_numbers_of_the_reference_run() {
     let rows = [
         format!(
             "| A fitted (Eq. 4) | {} cm^2/s, R^2 = {} |",
-            pm(s.a_fitted, s.a_fitted_se, 2),
+            pm(s.a_fitted, 2),
             f(s.a_r_squared, 3)
         ),
         format!(
             "| k fitted (central region) | {}, flat (Table II S2: 2.28) |",
-            pm(s.k_fitted, s.k_se, 3)
+            pm(s.k_fitted, 3)
         ),
         format!("| A Savage (Eq. 8, fitted k) | {} cm^2/s", f(s.a_savage, 1)),
-        format!("| mdot | {} g/s |", pm(s.mdot_g_per_s, s.mdot_se, 2)),
-        format!(
-            "| exit stress / max | {} (",
-            pm(s.exit_stress_fraction, s.exit_stress_fraction_se, 2)
-        ),
+        format!("| mdot | {} g/s |", pm(s.mdot_g_per_s, 2)),
+        format!("| exit stress / max | {} (", pm(s.exit_stress_fraction, 2)),
         format!(
             "| mu(I), phi(I) | mu = {} + {} I, phi = {} - {} I |",
-            f(s.mu_s, 3),
-            f(s.a, 2),
-            f(s.phi0, 3),
-            f(s.c, 2)
+            v(s.mu_s, 3),
+            v(s.a, 2),
+            v(s.phi0, 3),
+            v(s.c, 2)
         ),
         format!(
             "| mu-I (Eq. 18) vs data, RMS relative | sigma_rr {}, phi {}, k {} |",

@@ -9,6 +9,7 @@
 
 use std::f64::consts::PI;
 
+use hopper_fit::analysis::Estimate;
 use hopper_fit::cg::{
     Accumulator, Apex, Binning, CgFields, CgOptions, DeriveOptions, FrameRef, GridBins, RadialBins,
     ShearRate, StressSource, accumulate_par,
@@ -701,8 +702,8 @@ fn run_analysis_end_to_end() {
     let avg = hopper_fit::analysis::analyse(vec![as_run(&r), as_run(&r)], &scene).unwrap();
     let s = &avg.summary;
     assert_eq!(
-        (s.runs, s.mdot_g_per_s, s.mdot_se),
-        (2, Some(r.mdot.mdot), Some(0.0))
+        (s.runs, s.mdot_g_per_s),
+        (2, Some(Estimate::new(r.mdot.mdot, 0.0)))
     );
     assert!(avg.static_profile.is_some());
     assert_eq!(
@@ -710,7 +711,7 @@ fn run_analysis_end_to_end() {
         hopper_fit::cg::ErrorSource::Seeds { n: 2 }
     );
     let one = hopper_fit::analysis::analyse(vec![as_run(&r)], &scene).unwrap();
-    assert!((s.a_fitted.unwrap() - one.summary.a_fitted.unwrap()).abs() < 1e-9);
+    assert!((s.a_fitted.unwrap().value - one.summary.a_fitted.unwrap().value).abs() < 1e-9);
     assert_eq!(
         avg.profile.as_ref().unwrap().mean.sigma_rr,
         one.profile.as_ref().unwrap().mean.sigma_rr

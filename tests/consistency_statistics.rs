@@ -388,25 +388,14 @@ fn same_scene_same_statistics() {
     eprintln!("| quantity | LAMMPS | native | difference | tolerance |");
     eprintln!("|---|---|---|---|---|");
     let rows = [
-        (
-            "mdot (g/s)",
-            l.mdot_g_per_s,
-            l.mdot_se,
-            n.mdot_g_per_s,
-            n.mdot_se,
-        ),
-        (
-            "A (cm^2/s)",
-            l.a_fitted,
-            l.a_fitted_se,
-            n.a_fitted,
-            n.a_fitted_se,
-        ),
-        ("k", l.k_fitted, l.k_se, n.k_fitted, n.k_se),
+        ("mdot (g/s)", l.mdot_g_per_s, n.mdot_g_per_s),
+        ("A (cm^2/s)", l.a_fitted, n.a_fitted),
+        ("k", l.k_fitted, n.k_fitted),
     ];
-    for (name, xl, sl, xn, sn) in rows {
-        let (xl, xn) = (xl.unwrap(), xn.unwrap());
-        let (sl, sn) = (sl.unwrap_or(f64::NAN), sn.unwrap_or(f64::NAN));
+    for (name, el, en) in rows {
+        let (el, en) = (el.unwrap(), en.unwrap());
+        let (xl, xn) = (el.value, en.value);
+        let (sl, sn) = (el.se.unwrap_or(f64::NAN), en.se.unwrap_or(f64::NAN));
         let tol = tolerance(xl, sl, sn);
         let diff = xl - xn;
         eprintln!(

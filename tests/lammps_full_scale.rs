@@ -40,13 +40,14 @@ fn lammps_at_table_one_settings_agrees_with_native_and_table_two() {
     let (l, n) = (&lmp.summary, &nat.summary);
 
     let mut failures = Vec::new();
-    for (name, xl, sl, xn, sn) in [
-        ("mdot", l.mdot_g_per_s, l.mdot_se, n.mdot_g_per_s, n.mdot_se),
-        ("A", l.a_fitted, l.a_fitted_se, n.a_fitted, n.a_fitted_se),
-        ("k", l.k_fitted, l.k_se, n.k_fitted, n.k_se),
+    for (name, el, en) in [
+        ("mdot", l.mdot_g_per_s, n.mdot_g_per_s),
+        ("A", l.a_fitted, n.a_fitted),
+        ("k", l.k_fitted, n.k_fitted),
     ] {
-        let (xl, xn) = (xl.unwrap(), xn.unwrap());
-        let tol = tolerance(xl, sl.unwrap(), sn.unwrap());
+        let (el, en) = (el.unwrap(), en.unwrap());
+        let (xl, xn) = (el.value, en.value);
+        let tol = tolerance(xl, el.se.unwrap(), en.se.unwrap());
         eprintln!(
             "{name}: LAMMPS {xl:.4}, native {xn:.4}, difference {:+.4}, tolerance {tol:.4}",
             xl - xn
@@ -84,14 +85,14 @@ fn lammps_at_table_one_settings_agrees_with_native_and_table_two() {
     let paper = table_two_row("S2").unwrap().unwrap();
     let paper_l_y = 10.0 * scene.particles.d_p;
     for (name, x, paper, tol) in [
-        ("A", l.a_fitted.unwrap(), paper.a_fitted, 0.05),
+        ("A", l.a_fitted.unwrap().value, paper.a_fitted, 0.05),
         (
             "mdot",
-            l.mdot_g_per_s.unwrap(),
+            l.mdot_g_per_s.unwrap().value,
             paper.mdot * scene.geometry.l_y / paper_l_y,
             0.05,
         ),
-        ("k", l.k_fitted.unwrap(), paper.k_fitted, 0.06),
+        ("k", l.k_fitted.unwrap().value, paper.k_fitted, 0.06),
     ] {
         let d = x / paper - 1.0;
         eprintln!(

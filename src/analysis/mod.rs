@@ -9,12 +9,14 @@
 
 pub mod chute;
 pub mod discover;
+mod estimate;
 mod main_job;
 pub mod output;
 pub mod run;
 mod run_analyzer;
 pub mod saved;
 pub mod study;
+mod summary_json;
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
@@ -31,6 +33,7 @@ use crate::theory::mu_i::{MuIModel, OdeOptions};
 use crate::theory::rheology::{LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction};
 use crate::theory::savage::SavageModel;
 pub use discover::{RunFiles, discover};
+pub use estimate::Estimate;
 pub use main_job::{MainJobOptions, MainJobResult, run, run_folder_analysis};
 pub use run::{RunOptions, RunResult, analyse_run};
 pub use run_analyzer::{
@@ -42,11 +45,14 @@ pub use study::{
     analyse_studies, analyse_study, discover_study,
 };
 
-/// Fitted constants and comparisons of one system, averaged over its runs. Field names of the
-/// JSON are the CLI's contract (`hopper-fit --dumps ... --json`); a `fits.json` missing some
-/// of them (written by an older version) reads back with those empty ([`saved`]).
+/// Fitted constants and comparisons of one system, averaged over its runs. Its JSON is the
+/// CLI's contract (`hopper-fit --dumps ... --json`, `fits.json`): flat keys, the field names
+/// (`A_fitted`, `A_r_squared` and `A_savage` for the `a_` ones), each [`Estimate`] as two keys,
+/// its value's and its error's (`k_fitted` and `k_se`, `A_fitted` and `A_fitted_se`; null
+/// when missing). A `fits.json` missing some of them (written by an older version) reads back
+/// with those empty ([`saved`]).
 #[derive(Debug, Clone, Serialize, Deserialize, Default)]
-#[serde(default)]
+#[serde(from = "summary_json::SummaryJson", into = "summary_json::SummaryJson")]
 pub struct Summary {
     /// Scene name.
     pub system: String,
@@ -60,51 +66,34 @@ pub struct Summary {
     pub steady_window_s: Vec<[f64; 2]>,
     /// Each run's count source and windows, by run folder (what Fig. 3 shades).
     pub run_windows: Vec<RunWindows>,
-    /// A of v_r = -A/r (Eq. 4), cm^2/s, fitted to the run-averaged profile.
-    #[serde(rename = "A_fitted")]
-    pub a_fitted: Option<f64>,
-    /// Its standard error: spread of the per-run fits / sqrt(runs) with two or more runs, else
-    /// the fit's own.
-    #[serde(rename = "A_fitted_se")]
-    pub a_fitted_se: Option<f64>,
+    /// A of v_r = -A/r (Eq. 4), cm^2/s, fitted to the run-averaged profile; its standard
+    /// error is the spread of the per-run fits / sqrt(runs) with two or more runs, else the
+    /// fit's own.
+    pub a_fitted: Option<Estimate>,
     /// R^2 of the fit of Eq. 4.
-    #[serde(rename = "A_r_squared")]
     pub a_r_squared: Option<f64>,
-    /// Level of the stress ratio k in the central region.
-    pub k_fitted: Option<f64>,
-    /// Its standard error.
-    pub k_se: Option<f64>,
+    /// Level of the stress ratio k in the central region, with its standard error.
+    pub k_fitted: Option<Estimate>,
     /// Whether k is flat there (drift within 10 %).
     pub k_flat: Option<bool>,
     /// Savage's A (Eq. 8) with the fitted k, exit at r1 + d_p/2, free surface at r2 (cm^2/s).
-    #[serde(rename = "A_savage")]
     pub a_savage: Option<f64>,
-    /// Mass flow rate (g/s): mean over runs.
-    pub mdot_g_per_s: Option<f64>,
-    /// Its standard error: spread over runs / sqrt(runs), or the batch-means error of one run.
-    pub mdot_se: Option<f64>,
-    /// sigma_rr at the exit over its maximum (Fig. 7): the total sigma_rr (streaming
-    /// included) of the first bin above r1, [r1, r1 + d_p], over the largest bin value. It
-    /// depends on the fill height (the paper's 0.10-0.15 is for its 10 cm of fill).
-    pub exit_stress_fraction: Option<f64>,
-    /// Its standard error.
-    pub exit_stress_fraction_se: Option<f64>,
-    /// mu_s of mu = mu_s + a I (Eq. 26), points with I > 0.02.
-    pub mu_s: Option<f64>,
-    /// a of Eq. 26.
-    pub a: Option<f64>,
-    /// Standard errors of mu_s and a.
-    pub mu_s_se: Option<f64>,
-    /// Standard error of a.
-    pub a_se: Option<f64>,
-    /// phi0 of phi = phi0 - c I (Eq. 27).
-    pub phi0: Option<f64>,
-    /// c of Eq. 27.
-    pub c: Option<f64>,
-    /// Standard error of phi0.
-    pub phi0_se: Option<f64>,
-    /// Standard error of c.
-    pub c_se: Option<f64>,
+    /// Mass flow rate (g/s): mean over runs; its standard error is the spread over runs /
+    /// sqrt(runs), or the batch-means error of one run.
+    pub mdot_g_per_s: Option<Estimate>,
+    /// sigma_rr at the exit over its maximum (Fig. 7), with its standard error: the total
+    /// sigma_rr (streaming included) of the first bin above r1, [r1, r1 + d_p], over the
+    /// largest bin value. It depends on the fill height (the paper's 0.10-0.15 is for its
+    /// 10 cm of fill).
+    pub exit_stress_fraction: Option<Estimate>,
+    /// mu_s of mu = mu_s + a I (Eq. 26), points with I > 0.02, with its standard error.
+    pub mu_s: Option<Estimate>,
+    /// a of Eq. 26, with its standard error.
+    pub a: Option<Estimate>,
+    /// phi0 of phi = phi0 - c I (Eq. 27), with its standard error.
+    pub phi0: Option<Estimate>,
+    /// c of Eq. 27, with its standard error.
+    pub c: Option<Estimate>,
     /// Free-surface radius measured from the profile (cm): where phi falls to half its peak.
     pub r2_measured_cm: Option<f64>,
     /// Exit radius r1 (cm) of the scene.
@@ -333,14 +322,14 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
         .collect();
     if !rates.is_empty() {
         let (m, se) = mean_se(&rates);
-        s.mdot_g_per_s = Some(m);
-        s.mdot_se = Some(if rates.len() > 1 {
+        let se = if rates.len() > 1 {
             se
         } else {
             runs.iter()
                 .find_map(|r| r.flow.as_ref().map(|f| f.1.se))
                 .unwrap_or(f64::NAN)
-        });
+        };
+        s.mdot_g_per_s = Some(Estimate::new(m, se));
     }
     let d_p = scene.particles.d_p;
     let rho_p = scene.particles.rho_p;
@@ -372,12 +361,12 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
                     .filter_map(|f| fit_velocity_constant(&f.r, &f.v_r, region).ok())
                     .map(|f| f.a)
                     .collect();
-                s.a_fitted = Some(fit.a);
-                s.a_fitted_se = Some(if per_run.len() > 1 {
+                let se = if per_run.len() > 1 {
                     mean_se(&per_run).1
                 } else {
                     fit.a_se
-                });
+                };
+                s.a_fitted = Some(Estimate::new(fit.a, se));
                 s.a_r_squared = Some(fit.r_squared);
                 ShearRate::FromA(fit.a)
             }
@@ -462,26 +451,22 @@ fn stress_fits(
     let mut theory = Vec::new();
     match fit_stress_ratio(&m.r, &m.stress_ratio, region) {
         Ok(k) => {
-            s.k_fitted = Some(k.k);
-            s.k_se = Some(k.k_se);
+            s.k_fitted = Some(Estimate::new(k.k, k.k_se));
             s.k_flat = Some(k.flat);
         }
         Err(e) => s.errors.push(e.to_string()),
     }
     match exit_stress_fraction(&m.r, &m.sigma_rr, Some(&avg.se.sigma_rr), r1) {
         Ok(x) => {
-            s.exit_stress_fraction = Some(x.fraction);
-            s.exit_stress_fraction_se = Some(x.fraction_se);
+            s.exit_stress_fraction = Some(Estimate::new(x.fraction, x.fraction_se));
         }
         Err(e) => s.errors.push(e.to_string()),
     }
     let (friction, solid_fraction) = rheology_fits(m, region);
     match friction {
         Some(f) => {
-            s.mu_s = Some(f.mu_s);
-            s.mu_s_se = Some(f.mu_s_se);
-            s.a = Some(f.a);
-            s.a_se = Some(f.a_se);
+            s.mu_s = Some(Estimate::new(f.mu_s, f.mu_s_se));
+            s.a = Some(Estimate::new(f.a, f.a_se));
         }
         None => s.errors.push(format!(
             "fit of mu = mu_s + a I (Eq. 26): fewer than 3 bins with I > {I_MIN} below the surface layer, or a degenerate fit"
@@ -489,10 +474,8 @@ fn stress_fits(
     }
     match solid_fraction {
         Some(f) => {
-            s.phi0 = Some(f.phi0);
-            s.phi0_se = Some(f.phi0_se);
-            s.c = Some(f.c);
-            s.c_se = Some(f.c_se);
+            s.phi0 = Some(Estimate::new(f.phi0, f.phi0_se));
+            s.c = Some(Estimate::new(f.c, f.c_se));
         }
         None => s.errors.push(format!(
             "fit of phi = phi0 - c I (Eq. 27): fewer than 3 bins with I > {I_MIN} below the surface layer, or a degenerate fit"
@@ -507,7 +490,7 @@ fn stress_fits(
             .collect();
         v.iter().sum::<f64>() / v.len().max(1) as f64
     };
-    if let Some(k) = s.k_fitted {
+    if let Some(Estimate { value: k, .. }) = s.k_fitted {
         match SavageModel::new(k, scene.savage_exit_radius(), r2, rho_mean, scene.g) {
             Ok(sav) => s.a_savage = Some(sav.velocity_constant()),
             Err(e) => s.errors.push(format!("Savage model: {e}")),
@@ -522,7 +505,8 @@ fn stress_fits(
     if let (Some(a_fit), Some(mu_s), Some(a), Some(phi0), Some(c)) =
         (s.a_fitted, s.mu_s, s.a, s.phi0, s.c)
     {
-        let model = LinearFriction::new(mu_s, a)
+        let (a_fit, phi0, c) = (a_fit.value, phi0.value, c.value);
+        let model = LinearFriction::new(mu_s.value, a.value)
             .and_then(|law| {
                 let sf = SolidFraction::new(phi0, c.max(0.0), PHI_MIN_DEFAULT.min(phi0))?;
                 MuIModel::new(MuILaw::Linear(law), sf, rho_p, d_p, scene.g, a_fit, r1, r2)
@@ -531,7 +515,8 @@ fn stress_fits(
         match model {
             Ok(sol) => {
                 let savage = s.k_fitted.and_then(|k| {
-                    SavageModel::new(k, scene.savage_exit_radius(), r2, rho_mean, scene.g).ok()
+                    SavageModel::new(k.value, scene.savage_exit_radius(), r2, rho_mean, scene.g)
+                        .ok()
                 });
                 for p in &sol.points {
                     let sav = savage
@@ -568,8 +553,16 @@ fn stress_fits(
             .fold(0.0, f64::max);
         let col = |f: fn(&TheoryRow) -> f64| theory.iter().map(f).collect::<Vec<f64>>();
         s.mu_i_sigma_rr_rms = rms_rel(&col(|t| t.mu_i_sigma_rr), &sig, smax);
-        s.mu_i_phi_rms = rms_rel(&col(|t| t.mu_i_phi), &phi, s.phi0.unwrap_or(f64::NAN));
-        s.mu_i_k_rms = rms_rel(&col(|t| t.mu_i_k_d), &kk, s.k_fitted.unwrap_or(f64::NAN));
+        s.mu_i_phi_rms = rms_rel(
+            &col(|t| t.mu_i_phi),
+            &phi,
+            s.phi0.map_or(f64::NAN, |e| e.value),
+        );
+        s.mu_i_k_rms = rms_rel(
+            &col(|t| t.mu_i_k_d),
+            &kk,
+            s.k_fitted.map_or(f64::NAN, |e| e.value),
+        );
         s.savage_sigma_rr_rms = rms_rel(&col(|t| t.savage_sigma_rr), &sig, smax);
     }
     theory

@@ -228,9 +228,8 @@ pub fn load_saved_run(dir: &Path) -> Result<(HopperScene, RunResult)> {
         })
     };
     let windows = s.run_windows.first();
-    if let (Some(w), Some(mdot), Some(se)) =
-        (windows.and_then(|w| w.steady_s), s.mdot_g_per_s, s.mdot_se)
-    {
+    let mdot = s.mdot_g_per_s.and_then(|e| Some((e.value, e.se?)));
+    if let (Some(w), Some((mdot, se))) = (windows.and_then(|w| w.steady_s), mdot) {
         let window = window_of(w)?;
         let particles = run.count.n[window.start] - run.count.n[window.end];
         run.flow = Some((

@@ -40,8 +40,8 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
+use crate::analysis::{Estimate, Summary, mean_se};
 use crate::analysis::{MainJobOptions, run_folder_analysis};
-use crate::analysis::{Summary, mean_se};
 use crate::io::table::markdown;
 use crate::io::table::{TableColumn, frame, write_table};
 use crate::runner::{ctrl_c_flag, thread_pool};
@@ -212,13 +212,16 @@ impl Values {
 
     fn from_summary(s: &Summary) -> Self {
         let v = |x: Option<f64>| x.unwrap_or(f64::NAN);
+        let (mdot, mdot_se) = Estimate::split(s.mdot_g_per_s);
+        let (a, a_se) = Estimate::split(s.a_fitted);
+        let (k, k_se) = Estimate::split(s.k_fitted);
         Self {
-            mdot_g_per_s: v(s.mdot_g_per_s),
-            mdot_se: v(s.mdot_se),
-            a: v(s.a_fitted),
-            a_se: v(s.a_fitted_se),
-            k: v(s.k_fitted),
-            k_se: v(s.k_se),
+            mdot_g_per_s: v(mdot),
+            mdot_se: v(mdot_se),
+            a: v(a),
+            a_se: v(a_se),
+            k: v(k),
+            k_se: v(k_se),
         }
     }
 

@@ -7,7 +7,9 @@ use anyhow::{Result, bail};
 use clap::Args;
 
 use super::SceneArgs;
-use crate::analysis::{Analysis, AnalysisOptions, MainJobOptions, MainJobResult, RunOptions};
+use crate::analysis::{
+    Analysis, AnalysisOptions, Estimate, MainJobOptions, MainJobResult, RunOptions,
+};
 use crate::cg::Apex;
 use crate::plot::{FigureSet, Format, write_system_figures};
 
@@ -46,12 +48,14 @@ pub struct AnalyzeArgs {
     pub figures: String,
 }
 
-fn pm(v: Option<f64>, se: Option<f64>) -> String {
-    match (v, se) {
-        (Some(v), Some(se)) if se.is_finite() => format!("{v:.4} +- {se:.4}"),
-        (Some(v), _) => format!("{v:.4}"),
-        _ => "-".to_string(),
-    }
+/// An estimate with 4 decimals, or `-`.
+fn pm(e: Option<Estimate>) -> String {
+    e.map_or_else(|| "-".to_string(), |e| e.pm(4))
+}
+
+/// A value without an error with 4 decimals, or `-`.
+fn num(v: Option<f64>) -> String {
+    pm(v.map(Estimate::bare))
 }
 
 /// What [`analyse_inputs`] made: the analysis and, when figures were asked for, the figures
@@ -120,40 +124,32 @@ pub fn run(a: AnalyzeArgs) -> Result<()> {
         println!("|---|---|");
         println!(
             "| A fitted (cm^2/s), Eq. 4 | {} (R^2 {}) |",
-            pm(s.a_fitted, s.a_fitted_se),
-            pm(s.a_r_squared, None)
+            pm(s.a_fitted),
+            num(s.a_r_squared)
         );
         println!(
             "| k fitted (central region) | {} (flat: {}) |",
-            pm(s.k_fitted, s.k_se),
+            pm(s.k_fitted),
             s.k_flat.map_or("-".into(), |f| f.to_string())
         );
-        println!("| A Savage (cm^2/s), Eq. 8 | {} |", pm(s.a_savage, None));
-        println!("| mdot (g/s) | {} |", pm(s.mdot_g_per_s, s.mdot_se));
+        println!("| A Savage (cm^2/s), Eq. 8 | {} |", num(s.a_savage));
+        println!("| mdot (g/s) | {} |", pm(s.mdot_g_per_s));
         println!(
             "| exit stress / max (Fig. 7) | {} |",
-            pm(s.exit_stress_fraction, s.exit_stress_fraction_se)
+            pm(s.exit_stress_fraction)
         );
-        println!(
-            "| mu = mu_s + a I | mu_s {}, a {} |",
-            pm(s.mu_s, s.mu_s_se),
-            pm(s.a, s.a_se)
-        );
-        println!(
-            "| phi = phi0 - c I | phi0 {}, c {} |",
-            pm(s.phi0, s.phi0_se),
-            pm(s.c, s.c_se)
-        );
+        println!("| mu = mu_s + a I | mu_s {}, a {} |", pm(s.mu_s), pm(s.a));
+        println!("| phi = phi0 - c I | phi0 {}, c {} |", pm(s.phi0), pm(s.c));
         println!("| r1, r2 used (cm) | {:.3}, {:.3} |", s.r1_cm, s.r2_cm);
         println!(
             "| mu-I vs data, RMS rel. (sigma_rr, phi, k) | {}, {}, {} |",
-            pm(s.mu_i_sigma_rr_rms, None),
-            pm(s.mu_i_phi_rms, None),
-            pm(s.mu_i_k_rms, None)
+            num(s.mu_i_sigma_rr_rms),
+            num(s.mu_i_phi_rms),
+            num(s.mu_i_k_rms)
         );
         println!(
             "| Savage vs data, RMS rel. sigma_rr | {} |",
-            pm(s.savage_sigma_rr_rms, None)
+            num(s.savage_sigma_rr_rms)
         );
         for w in &s.steady_window_s {
             println!("| steady window (s) | {:.4} .. {:.4} |", w[0], w[1]);

@@ -159,8 +159,7 @@ pub fn fig15_velocity_constant(systems: &[SystemData]) -> Made {
         .iter()
         .filter_map(|s| {
             let sum = &s.analysis.summary;
-            sum.a_fitted
-                .map(|a| (s, a, sum.a_fitted_se.unwrap_or(f64::NAN)))
+            sum.a_fitted.map(|a| (s, a.value, a.se.unwrap_or(f64::NAN)))
         })
         .collect();
     let our_fit = (ours.len() >= 6)
@@ -342,16 +341,17 @@ pub fn fig16_mass_flow_rate(systems: &[SystemData]) -> Made {
         .filter_map(|s| {
             let m = &s.analysis.summary;
             let g = &s.scene.geometry;
+            let (mdot, a) = (m.mdot_g_per_s?, m.a_fitted?);
             Some((
                 s,
                 FlowPoint {
-                    mdot: m.mdot_g_per_s?,
-                    a: m.a_fitted?,
+                    mdot: mdot.value,
+                    a: a.value,
                     theta_w: g.theta_w(),
                     l_y: g.l_y,
                 },
-                m.mdot_se.unwrap_or(f64::NAN),
-                m.a_fitted_se.unwrap_or(f64::NAN) * g.theta_w() * g.l_y,
+                mdot.se.unwrap_or(f64::NAN),
+                a.se.unwrap_or(f64::NAN) * g.theta_w() * g.l_y,
             ))
         })
         .collect();

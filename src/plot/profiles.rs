@@ -294,6 +294,7 @@ pub fn fig12_savage_mu_i(analysis: &Analysis, scene: &HopperScene) -> Made {
     let (Some(a_fit), Some(k_fit)) = (s.a_fitted, s.k_fitted) else {
         return Err(skip(NAME, "no fitted A (Eq. 4) or k"));
     };
+    let (a_fit, k_fit) = (a_fit.value, k_fit.value);
     if analysis.theory.is_empty() {
         return Err(skip(
             NAME,
@@ -468,7 +469,7 @@ pub fn fig14_mu_i_vs_data(systems: &[SystemData]) -> Made {
             ));
             let (r, y) = match q {
                 0 => {
-                    let a_fit = a.summary.a_fitted.unwrap_or(f64::NAN);
+                    let a_fit = a.summary.a_fitted.map_or(f64::NAN, |e| e.value);
                     let r = theory_col(a, |t| t.r_cm);
                     let v = r.iter().map(|r| -a_fit / r).collect();
                     (r, v)

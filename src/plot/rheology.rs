@@ -4,7 +4,7 @@
 use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, Span, XyPanel};
 use super::style::label;
 use super::{Made, SystemData, skip, system_list};
-use crate::analysis::Analysis;
+use crate::analysis::{Analysis, Estimate};
 use crate::fit::inclined_plane::RheologyPoint;
 use crate::fit::{CentralRegion, I_MIN, fit_jop};
 use crate::scene::HopperScene;
@@ -90,6 +90,7 @@ pub fn fig09_rheology(
         phi = phi.with(Series::new(s.label, &col(0), &col(3), mark, i).with_y_err(&col(4)));
         let sum = &s.analysis.summary;
         if let (Some(mu_s), Some(a)) = (sum.mu_s, sum.a) {
+            let (mu_s, a) = (mu_s.value, a.value);
             mu = mu.with(Series::curve(
                 &fit_label(format!("Eq. 26: {mu_s:.3} + {a:.2} I")),
                 I_MIN,
@@ -101,6 +102,7 @@ pub fn fig09_rheology(
             ));
         }
         if let (Some(phi0), Some(c)) = (sum.phi0, sum.c) {
+            let (phi0, c) = (phi0.value, c.value);
             phi = phi.with(Series::curve(
                 &fit_label(format!("Eq. 27: {phi0:.3} - {c:.2} I")),
                 I_MIN,
@@ -205,34 +207,36 @@ pub fn fig11_rheology_vs_mu_p(systems: &[SystemData]) -> Made {
         ));
     }
     let x: Vec<f64> = rows.iter().map(|r| r.0).collect();
-    let get = |f: fn(&crate::analysis::Summary) -> Option<f64>| -> Vec<f64> {
-        rows.iter().map(|r| f(r.1).unwrap_or(f64::NAN)).collect()
+    // The values and the errors of one estimate of every row, NaN where missing.
+    let get = |f: fn(&crate::analysis::Summary) -> Option<Estimate>| -> (Vec<f64>, Vec<f64>) {
+        rows.iter()
+            .map(|r| {
+                let (v, se) = Estimate::split(f(r.1));
+                (v.unwrap_or(f64::NAN), se.unwrap_or(f64::NAN))
+            })
+            .unzip()
     };
-    let a = XyPanel::new(
+    let ((mu_s, mu_s_se), (a, a_se)) = (get(|s| s.mu_s), get(|s| s.a));
+    let ((phi0, phi0_se), (c, c_se)) = (get(|s| s.phi0), get(|s| s.c));
+    let panel_a = XyPanel::new(
         "(a) μ_s and a of Eq. 26",
         Axis::linear("particle friction μ_p (-)"),
         Axis::linear("fitted constant (-)"),
     )
-    .with(
-        Series::new("μ_s", &x, &get(|s| s.mu_s), Mark::LineCircle, 0)
-            .with_y_err(&get(|s| s.mu_s_se)),
-    )
-    .with(Series::new("a", &x, &get(|s| s.a), Mark::Triangle, 1).with_y_err(&get(|s| s.a_se)));
-    let b = XyPanel::new(
+    .with(Series::new("μ_s", &x, &mu_s, Mark::LineCircle, 0).with_y_err(&mu_s_se))
+    .with(Series::new("a", &x, &a, Mark::Triangle, 1).with_y_err(&a_se));
+    let panel_b = XyPanel::new(
         "(b) φ0 and c of Eq. 27",
         Axis::linear("particle friction μ_p (-)"),
         Axis::linear("fitted constant (-)"),
     )
-    .with(
-        Series::new("φ0", &x, &get(|s| s.phi0), Mark::LineCircle, 0)
-            .with_y_err(&get(|s| s.phi0_se)),
-    )
-    .with(Series::new("c", &x, &get(|s| s.c), Mark::Triangle, 1).with_y_err(&get(|s| s.c_se)));
+    .with(Series::new("φ0", &x, &phi0, Mark::LineCircle, 0).with_y_err(&phi0_se))
+    .with(Series::new("c", &x, &c, Mark::Triangle, 1).with_y_err(&c_se));
     Ok(Figure::new(
         NAME,
         "Fig. 11 analogue: fitted rheology against μ_p",
         2,
-        vec![Panel::Xy(a), Panel::Xy(b)],
+        vec![Panel::Xy(panel_a), Panel::Xy(panel_b)],
     ))
 }
 
@@ -240,10 +244,10 @@ pub fn fig11_rheology_vs_mu_p(systems: &[SystemData]) -> Made {
 /// analysis builds it: exit at r1, free surface at the measured r2.
 fn fitted_model(analysis: &Analysis, scene: &HopperScene, law: Option<MuILaw>) -> Option<MuIModel> {
     let s = &analysis.summary;
-    let (a_fit, phi0, c) = (s.a_fitted?, s.phi0?, s.c?);
+    let (a_fit, phi0, c) = (s.a_fitted?.value, s.phi0?.value, s.c?.value);
     let law = match law {
         Some(l) => l,
-        None => MuILaw::Linear(LinearFriction::new(s.mu_s?, s.a?).ok()?),
+        None => MuILaw::Linear(LinearFriction::new(s.mu_s?.value, s.a?.value).ok()?),
     };
     let sf = SolidFraction::new(phi0, c.max(0.0), PHI_MIN_DEFAULT.min(phi0)).ok()?;
     MuIModel::new(
@@ -282,8 +286,8 @@ pub fn fig13_mu_i_variants(analysis: &Analysis, scene: &HopperScene) -> Made {
         (
             format!(
                 "(a) linear law μ = {:.3} + {:.2} I (fitted)",
-                analysis.summary.mu_s.unwrap_or(f64::NAN),
-                analysis.summary.a.unwrap_or(f64::NAN)
+                analysis.summary.mu_s.map_or(f64::NAN, |e| e.value),
+                analysis.summary.a.map_or(f64::NAN, |e| e.value)
             ),
             linear,
         ),

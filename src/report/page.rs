@@ -12,7 +12,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::table_two::TableTwoFromRuns;
-use crate::analysis::{Study, Summary};
+use crate::analysis::{Estimate, Study, Summary};
 use crate::io::table::markdown;
 use crate::plot::work_precision::SettingPoint;
 
@@ -87,13 +87,9 @@ pub struct ReportPage<'a> {
     pub theory: TheoryTable,
 }
 
-/// `v +- se` with `prec` decimals, `v` alone without an se, `-` without a value.
-fn pm(v: Option<f64>, se: Option<f64>, prec: usize) -> String {
-    match (v, se.filter(|s| s.is_finite())) {
-        (Some(v), Some(e)) => format!("{v:.prec$} +- {e:.prec$}"),
-        (Some(v), None) => format!("{v:.prec$}"),
-        _ => "-".into(),
-    }
+/// `v +- se` with `prec` decimals, `v` alone without a (finite) se, `-` without a value.
+fn pm(e: Option<Estimate>, prec: usize) -> String {
+    e.map_or_else(|| "-".into(), |e| e.pm(prec))
 }
 
 /// A relative path as a Markdown link target (angle brackets when it has spaces).
@@ -113,10 +109,10 @@ pub fn rheology_table(systems: &[(&str, &Summary)]) -> String {
         .map(|(name, s)| {
             vec![
                 name.to_string(),
-                pm(s.mu_s, s.mu_s_se, 3),
-                pm(s.a, s.a_se, 3),
-                pm(s.phi0, s.phi0_se, 3),
-                pm(s.c, s.c_se, 3),
+                pm(s.mu_s, 3),
+                pm(s.a, 3),
+                pm(s.phi0, 3),
+                pm(s.c, 3),
             ]
         })
         .collect();
@@ -148,15 +144,15 @@ pub fn summary_table(systems: &[(&str, &Summary)]) -> String {
             vec![
                 name.to_string(),
                 s.runs.to_string(),
-                pm(s.a_fitted, s.a_fitted_se, 2),
+                pm(s.a_fitted, 2),
                 s.a_r_squared.map_or("-".into(), |r| format!("{r:.4}")),
-                match (pm(s.k_fitted, s.k_se, 3), s.k_flat) {
+                match (pm(s.k_fitted, 3), s.k_flat) {
                     (k, Some(false)) => format!("{k} (not flat)"),
                     (k, _) => k,
                 },
-                pm(s.a_savage, None, 2),
-                pm(s.mdot_g_per_s, s.mdot_se, 2),
-                pm(s.exit_stress_fraction, s.exit_stress_fraction_se, 3),
+                pm(s.a_savage.map(Estimate::bare), 2),
+                pm(s.mdot_g_per_s, 2),
+                pm(s.exit_stress_fraction, 3),
                 format!("{:.3}", s.r2_cm),
                 if windows.is_empty() {
                     "-".into()
@@ -191,7 +187,9 @@ pub fn settings_rows_table(rows: &[SettingPoint]) -> String {
     let cells: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
-            let f = |(v, e): (f64, f64), prec: usize| pm(v.is_finite().then_some(v), Some(e), prec);
+            let f = |(v, e): (f64, f64), prec: usize| {
+                pm(v.is_finite().then(|| Estimate::new(v, e)), prec)
+            };
             vec![
                 r.setting.clone(),
                 format!("{:.1}", r.wall_s),
@@ -396,17 +394,14 @@ mod tests {
             frames_used: 40,
             static_frames_used: 10,
             steady_window_s: vec![[0.1, 0.25]],
-            a_fitted: Some(12.345),
-            a_fitted_se: Some(0.21),
+            a_fitted: Some(Estimate::new(12.345, 0.21)),
             a_r_squared: Some(0.99),
-            k_fitted: Some(1.9),
-            k_se: Some(0.05),
+            k_fitted: Some(Estimate::new(1.9, 0.05)),
             k_flat: Some(false),
-            mu_s: Some(0.38),
-            mu_s_se: Some(0.01),
-            a: Some(0.7),
-            phi0: Some(0.6),
-            c_se: None,
+            mu_s: Some(Estimate::new(0.38, 0.01)),
+            a: Some(Estimate::bare(0.7)),
+            phi0: Some(Estimate::bare(0.6)),
+            c: None,
             ..Default::default()
         }
     }

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 
-use crate::analysis::{Study, SystemResult};
+use crate::analysis::{Estimate, Study, SystemResult};
 use crate::io::table::{TableColumn, frame, markdown, write_table};
 use crate::scene::{HopperScene, SceneError, system};
 use crate::theory::savage::SavageModel;
@@ -35,6 +35,12 @@ pub struct Compared {
 }
 
 impl Compared {
+    /// A fitted estimate against the paper's value.
+    fn of(e: Option<Estimate>, paper: Option<f64>) -> Self {
+        let (value, se) = Estimate::split(e);
+        Self::new(value, se, paper)
+    }
+
     fn new(value: Option<f64>, se: Option<f64>, paper: Option<f64>) -> Self {
         let rel_diff = match (value, paper) {
             (Some(v), Some(p)) if p != 0.0 => Some(v / p - 1.0),
@@ -143,7 +149,8 @@ pub fn paper_row(scene: &HopperScene) -> Result<std::result::Result<TableTwoRow,
 /// Savage's A with k +- its standard error: half the change of A, as its standard error.
 fn a_savage_se(s: &SystemResult) -> Option<f64> {
     let sum = &s.analysis.summary;
-    let (k, se) = (sum.k_fitted?, sum.k_se.filter(|e| e.is_finite())?);
+    let k = sum.k_fitted?;
+    let (k, se) = (k.value, k.se.filter(|e| e.is_finite())?);
     let a = |k: f64| {
         SavageModel::new(k, s.scene.savage_exit_radius(), sum.r2_cm, 1.0, s.scene.g)
             .ok()
@@ -212,12 +219,11 @@ pub fn row(s: &SystemResult) -> Result<TableTwoRunRow> {
         paper_system: p.map(|r| r.system.clone()),
         paper_note: paper.as_ref().err().cloned().unwrap_or_default(),
         numerics_note: numerics_note(&s.scene),
-        k_fitted: Compared::new(sum.k_fitted, sum.k_se, p.map(|r| r.k_fitted)),
-        a_fitted: Compared::new(sum.a_fitted, sum.a_fitted_se, p.map(|r| r.a_fitted)),
+        k_fitted: Compared::of(sum.k_fitted, p.map(|r| r.k_fitted)),
+        a_fitted: Compared::of(sum.a_fitted, p.map(|r| r.a_fitted)),
         a_savage: Compared::new(sum.a_savage, a_savage_se(s), p.map(|r| r.a_savage)),
-        mdot_g_per_s: Compared::new(
+        mdot_g_per_s: Compared::of(
             sum.mdot_g_per_s,
-            sum.mdot_se,
             p.map(|r| r.mdot * thickness_ratio(&s.scene)),
         ),
         error_source: if sum.runs >= 2 {
