@@ -8,7 +8,7 @@ use serde::Serialize;
 use super::study::{Study, SystemResult};
 use crate::fit::exit_closure::{
     ClosureCase, ExitLength, LooPrediction, error_summary, leave_one_out_exit_radius,
-    leave_one_out_fraction_law,
+    leave_one_out_fraction_law, leave_one_out_shift_law,
 };
 use crate::theory::exit_closure::ClosureOptions;
 use crate::theory::rheology::{
@@ -49,10 +49,14 @@ pub fn closure_case(system: &SystemResult, source: RheologySource) -> Result<Clo
     let scene = &system.scene;
     let a_dem = s
         .a_fitted
+        .map(|e| e.value)
         .ok_or_else(|| anyhow!("{}: no fitted A", system.name))?;
     let (law, solid_fraction) = match source {
         RheologySource::Hopper => {
-            let (Some(mu_s), Some(a), Some(phi0), Some(c)) = (s.mu_s, s.a, s.phi0, s.c) else {
+            let value = |e: Option<super::Estimate>| e.map(|e| e.value);
+            let (Some(mu_s), Some(a), Some(phi0), Some(c)) =
+                (value(s.mu_s), value(s.a), value(s.phi0), value(s.c))
+            else {
                 return Err(anyhow!(
                     "{}: its run has no fit of Eqs. 26-27 (mu_s, a, phi0, c)",
                     system.name
@@ -78,7 +82,7 @@ pub fn closure_case(system: &SystemResult, source: RheologySource) -> Result<Clo
         d0: scene.geometry.d0,
         mu_p: scene.contact.mu_p,
         a_dem,
-        exit_fraction: s.exit_stress_fraction,
+        exit_fraction: s.exit_stress_fraction.map(|e| e.value),
     })
 }
 
@@ -139,6 +143,9 @@ pub fn compare_closures(study: &Study, opts: &ClosureOptions) -> Result<ClosureC
                 rows,
             ));
         }
+        if let Ok(rows) = leave_one_out_shift_law(&cases, opts) {
+            columns.push(column("shift_law".into(), source, rows));
+        }
         if let Ok(rows) = leave_one_out_fraction_law(&cases, opts) {
             columns.push(column("fraction_law".into(), source, rows));
         }
@@ -147,13 +154,16 @@ pub fn compare_closures(study: &Study, opts: &ClosureOptions) -> Result<ClosureC
         systems: systems.iter().map(|s| s.name.clone()).collect(),
         a_dem: systems
             .iter()
-            .map(|s| s.analysis.summary.a_fitted.unwrap_or(f64::NAN))
+            .map(|s| s.analysis.summary.a_fitted.map_or(f64::NAN, |e| e.value))
             .collect(),
         a_eq29: systems
             .iter()
             .map(|s| s.scene.correlation_velocity_constant())
             .collect(),
-        a_savage: systems.iter().map(|s| s.analysis.summary.a_savage).collect(),
+        a_savage: systems
+            .iter()
+            .map(|s| s.analysis.summary.a_savage)
+            .collect(),
         columns,
     })
 }

@@ -7,11 +7,11 @@ use anyhow::Result;
 use clap::Args;
 
 use super::SceneArgs;
+use super::theory::{MethodArg, MuIArgs, TheoryCommand, VariantArg};
 use crate::analysis::closure::compare_closures;
 use crate::analysis::{AnalysisOptions, RunOptions, StudyOptions, analyse_studies};
-use crate::theory::exit_closure::ClosureOptions;
-use super::theory::{MethodArg, MuIArgs, TheoryCommand, VariantArg};
 use crate::theory::correlation::{VelocityCorrelation, mass_flow_rate};
+use crate::theory::exit_closure::ClosureOptions;
 use crate::theory::rheology::PHI_MIN_DEFAULT;
 
 /// Arguments of `predict`.
@@ -115,7 +115,12 @@ fn compare(p: &PredictArgs) -> Result<()> {
         return Ok(());
     }
     let pct = |x: Option<f64>| x.map_or("-".to_string(), |e| format!("{:+.1}", 100.0 * e));
-    let mut head = vec!["system".to_string(), "A_DEM".into(), "Eq. 29".into(), "Eq. 8".into()];
+    let mut head = vec![
+        "system".to_string(),
+        "A_DEM".into(),
+        "Eq. 29".into(),
+        "Eq. 8".into(),
+    ];
     head.extend(
         cmp.columns
             .iter()

@@ -109,6 +109,9 @@ pub struct LooPrediction {
     /// The closure's constant used for it, fitted without it (lambda, or the predicted exit
     /// fraction).
     pub constant: f64,
+    /// The system's own value of that constant, from its own run (lambda where its fitted A
+    /// meets the condition; its measured fraction), for comparison.
+    pub own_constant: Option<f64>,
     /// Predicted A (cm^2/s), or the reason there is none.
     #[serde(rename = "A_predicted")]
     pub a_predicted: Option<f64>,
@@ -124,11 +127,17 @@ pub struct LooPrediction {
 }
 
 impl LooPrediction {
-    fn new(case: &ClosureCase, constant: f64, flow: Result<ClosedFlow, TheoryError>) -> Self {
+    fn new(
+        case: &ClosureCase,
+        constant: f64,
+        own_constant: Option<f64>,
+        flow: Result<ClosedFlow, TheoryError>,
+    ) -> Self {
         match flow {
             Ok(f) => Self {
                 name: case.name.clone(),
                 constant,
+                own_constant,
                 a_predicted: Some(f.velocity_constant),
                 a_dem: case.a_dem,
                 rel_error: Some(f.velocity_constant / case.a_dem - 1.0),
@@ -138,6 +147,7 @@ impl LooPrediction {
             Err(e) => Self {
                 name: case.name.clone(),
                 constant,
+                own_constant,
                 a_predicted: None,
                 a_dem: case.a_dem,
                 rel_error: None,
@@ -184,9 +194,69 @@ pub fn leave_one_out_exit_radius(
         .map(|(i, case)| {
             let others: Vec<f64> = ok.iter().filter(|(j, _)| *j != i).map(|p| p.1).collect();
             let lambda = others.iter().sum::<f64>() / others.len() as f64;
-            LooPrediction::new(case, lambda, case.close_with_lambda(lambda, length, opts))
+            let own = lambdas[i].as_ref().ok().copied();
+            LooPrediction::new(
+                case,
+                lambda,
+                own,
+                case.close_with_lambda(lambda, length, opts),
+            )
         })
         .collect())
+}
+
+/// The effective exit as a linear law of the shift, r_e = r1 - (c0 + c1 d_p + c2 r1), a
+/// Beverloo-type empty annulus (the d_p term) that also grows with the exit (the r1 term),
+/// leave-one-out: the constants for system i are a least-squares fit to the other systems'
+/// own shifts r1 - r_e. The row's `constant` is the shift used (cm), `own_constant` the
+/// system's own.
+pub fn leave_one_out_shift_law(
+    cases: &[ClosureCase],
+    opts: &ClosureOptions,
+) -> Result<Vec<LooPrediction>, FitError> {
+    let shifts: Vec<Option<f64>> = cases
+        .iter()
+        .map(|c| {
+            let flowing = MuIModel {
+                velocity_constant: c.a_dem,
+                ..c.model
+            };
+            zero_stress_radius(&flowing, opts)
+                .ok()
+                .map(|r_e| c.model.r1 - r_e)
+        })
+        .collect();
+    let with: Vec<usize> = (0..cases.len()).filter(|&i| shifts[i].is_some()).collect();
+    if with.len() < 5 {
+        return Err(FitError::TooFewPoints {
+            what: "exit-shift law (leave-one-out)",
+            need: 5,
+            got: with.len(),
+            hint: ": a system counts where its fitted A gives a zero-stress radius".into(),
+        });
+    }
+    let row = |c: &ClosureCase| [1.0, c.d_p, c.model.r1];
+    let mut out = Vec::with_capacity(cases.len());
+    for (i, case) in cases.iter().enumerate() {
+        let train: Vec<usize> = with.iter().copied().filter(|&j| j != i).collect();
+        let design: Vec<f64> = train.iter().flat_map(|&j| row(&cases[j])).collect();
+        let y: Vec<f64> = train
+            .iter()
+            .map(|&j| shifts[j].unwrap_or(f64::NAN))
+            .collect();
+        let fit = least_squares("exit-shift law", &design, 3, &y, None)?;
+        let x = row(case);
+        let shift: f64 = (0..3).map(|k| fit.param(k).0 * x[k]).sum();
+        let flow = close_at_exit(
+            &case.model,
+            ExitCondition::ZeroStressAt {
+                r_e: case.model.r1 - shift,
+            },
+            opts,
+        );
+        out.push(LooPrediction::new(case, shift, shifts[i], flow));
+    }
+    Ok(out)
 }
 
 /// The fraction law of Fig. 7, leave-one-out: the exit fraction of system i from a linear law
@@ -226,7 +296,7 @@ pub fn leave_one_out_fraction_law(
             },
             opts,
         );
-        out.push(LooPrediction::new(case, fraction, flow));
+        out.push(LooPrediction::new(case, fraction, case.exit_fraction, flow));
     }
     Ok(out)
 }

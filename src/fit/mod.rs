@@ -10,9 +10,9 @@
 
 mod correlation;
 pub mod discharge;
-pub mod exit_closure;
 mod error;
 mod exit;
+pub mod exit_closure;
 pub mod inclined_plane;
 pub mod linear;
 mod nonlinear;

@@ -217,7 +217,9 @@ pub fn zero_stress_radius(model: &MuIModel, opts: &ClosureOptions) -> Result<f64
         radii.pop(); // r2 itself: sigma_rr = 0 by the boundary condition.
         let (sigma, _) = m.signed_sigma_rr(&radii, &opts.ode)?;
         // The first sign change coming down from the free surface.
-        if let Some(i) = (1..radii.len()).rev().find(|&i| sigma[i - 1] <= 0.0 && sigma[i] > 0.0)
+        if let Some(i) = (1..radii.len())
+            .rev()
+            .find(|&i| sigma[i - 1] <= 0.0 && sigma[i] > 0.0)
         {
             let f = |r: f64| -> Result<f64, TheoryError> {
                 let (v, _) = m.signed_sigma_rr(&[r], &opts.ode)?;
@@ -316,11 +318,7 @@ impl Residual {
                 }
                 // r1 first, then the grid on which the maximum is taken.
                 let mut radii = vec![model.r1];
-                radii.extend(radial_grid(
-                    model.r1,
-                    model.r2,
-                    opts.profile_points.max(8),
-                ));
+                radii.extend(radial_grid(model.r1, model.r2, opts.profile_points.max(8)));
                 (*model, radii)
             }
         };
@@ -402,13 +400,12 @@ mod tests {
         let (s, _) = check.signed_sigma_rr(&[m.r1], &o.ode).unwrap();
         assert!(s[0].abs() < 1e-6 * m.stress_scale());
         // Inside the orifice the stress reaches zero later: a larger A.
-        let inside = close_at_exit(
-            &m,
-            ExitCondition::ZeroStressAt { r_e: m.r1 - 0.15 },
-            &o,
-        )
-        .unwrap();
-        assert!(inside.velocity_constant < at_r1.velocity_constant, "{inside:?}");
+        let inside =
+            close_at_exit(&m, ExitCondition::ZeroStressAt { r_e: m.r1 - 0.15 }, &o).unwrap();
+        assert!(
+            inside.velocity_constant < at_r1.velocity_constant,
+            "{inside:?}"
+        );
         assert!(inside.sigma_rr_exit > 0.0 && inside.phi_exit > PHI_MIN_DEFAULT);
     }
 
@@ -421,7 +418,10 @@ mod tests {
             ..m
         };
         let r_e = zero_stress_radius(&flowing, &o).unwrap();
-        assert!(r_e < m.r1, "A = 100 is below the zero-exit-stress A of S2: {r_e}");
+        assert!(
+            r_e < m.r1,
+            "A = 100 is below the zero-exit-stress A of S2: {r_e}"
+        );
         let back = close_at_exit(&m, ExitCondition::ZeroStressAt { r_e }, &o).unwrap();
         assert!((back.velocity_constant - 100.0).abs() < 1e-6, "{back:?}");
     }
@@ -440,11 +440,9 @@ mod tests {
     fn bad_conditions_are_errors_naming_the_closure() {
         let m = s2();
         let o = ClosureOptions::default();
-        let e = close_at_exit(&m, ExitCondition::ZeroStressAt { r_e: m.r2 + 1.0 }, &o)
-            .unwrap_err();
+        let e = close_at_exit(&m, ExitCondition::ZeroStressAt { r_e: m.r2 + 1.0 }, &o).unwrap_err();
         assert!(e.to_string().contains("r_e"), "{e}");
-        let e = close_at_exit(&m, ExitCondition::ExitFraction { fraction: 1.2 }, &o)
-            .unwrap_err();
+        let e = close_at_exit(&m, ExitCondition::ExitFraction { fraction: 1.2 }, &o).unwrap_err();
         assert!(e.to_string().contains("fraction"), "{e}");
     }
 }

@@ -1,0 +1,71 @@
+//! The exit closures of the mu-I model measured on the committed full-height study
+//! (`reference_data/native/full-ly5`, leave-one-out): the numbers docs/theory.md prints,
+//! held at the precision it prints them. About 5 s.
+
+use std::path::PathBuf;
+
+use hopper_fit::analysis::closure::{ClosureComparison, compare_closures};
+use hopper_fit::analysis::{RunOptions, StudyOptions, analyse_studies};
+use hopper_fit::theory::exit_closure::ClosureOptions;
+
+fn comparison() -> ClosureComparison {
+    let dir = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/reference_data/native/full-ly5"
+    ));
+    let study = analyse_studies(
+        &[dir],
+        &StudyOptions {
+            run: RunOptions::default(),
+            progress: false,
+            fail_fast: true,
+        },
+    )
+    .unwrap();
+    compare_closures(&study, &ClosureOptions::default()).unwrap()
+}
+
+/// (closure, rheology source, max |error| %, RMS %), as docs/theory.md prints them.
+const DOCUMENTED: [(&str, &str, f64, f64); 4] = [
+    ("shift_law", "hopper", 8.5, 2.5),
+    ("effective_exit_d0", "hopper", 24.8, 8.4),
+    ("fraction_law", "hopper", 44.8, 18.0),
+    ("shift_law", "paper", 23.8, 7.8),
+];
+
+#[test]
+fn the_documented_closure_errors_of_the_full_height_study() {
+    let cmp = comparison();
+    assert_eq!(
+        cmp.systems.len(),
+        22,
+        "systems in the study: {:?}",
+        cmp.systems
+    );
+    for (closure, source, max, rms) in DOCUMENTED {
+        let c = cmp
+            .columns
+            .iter()
+            .find(|c| c.closure == closure && c.rheology.name() == source)
+            .unwrap_or_else(|| panic!("no column {closure} ({source})"));
+        assert_eq!(c.failed, 0, "{closure} ({source})");
+        let (m, r) = (100.0 * c.max_abs_error, 100.0 * c.rms_error);
+        eprintln!("{closure} ({source}): max {m:.1} %, RMS {r:.1} %");
+        assert!((m - max).abs() < 0.05, "{closure} ({source}): max {m:.2} %");
+        assert!((r - rms).abs() < 0.05, "{closure} ({source}): RMS {r:.2} %");
+    }
+    // With the run's own rheology, the shift law puts every system but mu_p = 0 (S10)
+    // within 5 % of its fitted A.
+    let shift = cmp
+        .columns
+        .iter()
+        .find(|c| c.closure == "shift_law" && c.rheology.name() == "hopper")
+        .unwrap();
+    let outside: Vec<&str> = shift
+        .rows
+        .iter()
+        .filter(|r| r.rel_error.unwrap().abs() > 0.05)
+        .map(|r| r.name.as_str())
+        .collect();
+    assert_eq!(outside, ["S10"]);
+}
