@@ -1,6 +1,6 @@
 //! The exit closures of the mu-I model measured on the committed full-height study
 //! (`reference_data/native/full-ly5`, leave-one-out): the numbers docs/theory.md prints,
-//! held at the precision it prints them. About 5 s.
+//! held at the precision it prints them. About 8 s.
 
 use std::path::PathBuf;
 
