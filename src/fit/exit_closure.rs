@@ -75,17 +75,23 @@ impl ClosureCase {
         }
     }
 
+    /// The effective exit radius r_e (cm) at which this system's own fitted A meets
+    /// sigma_rr = 0.
+    pub fn own_exit_radius(&self, opts: &ClosureOptions) -> Result<f64, TheoryError> {
+        let flowing = MuIModel {
+            velocity_constant: self.a_dem,
+            ..self.model
+        };
+        zero_stress_radius(&flowing, opts)
+    }
+
     /// lambda of r_e = r1 + lambda x at which this system's own fitted A meets sigma_rr = 0.
     pub fn own_lambda(
         &self,
         length: ExitLength,
         opts: &ClosureOptions,
     ) -> Result<f64, TheoryError> {
-        let flowing = MuIModel {
-            velocity_constant: self.a_dem,
-            ..self.model
-        };
-        let r_e = zero_stress_radius(&flowing, opts)?;
+        let r_e = self.own_exit_radius(opts)?;
         Ok((r_e - self.model.r1) / self.length(length))
     }
 
@@ -216,47 +222,25 @@ pub fn leave_one_out_shift_law(
 ) -> Result<Vec<LooPrediction>, FitError> {
     let shifts: Vec<Option<f64>> = cases
         .iter()
-        .map(|c| {
-            let flowing = MuIModel {
-                velocity_constant: c.a_dem,
-                ..c.model
-            };
-            zero_stress_radius(&flowing, opts)
-                .ok()
-                .map(|r_e| c.model.r1 - r_e)
-        })
+        .map(|c| c.own_exit_radius(opts).ok().map(|r_e| c.model.r1 - r_e))
         .collect();
-    let with: Vec<usize> = (0..cases.len()).filter(|&i| shifts[i].is_some()).collect();
-    if with.len() < 5 {
-        return Err(FitError::TooFewPoints {
-            what: "exit-shift law (leave-one-out)",
-            need: 5,
-            got: with.len(),
-            hint: ": a system counts where its fitted A gives a zero-stress radius".into(),
-        });
-    }
-    let row = |c: &ClosureCase| [1.0, c.d_p, c.model.r1];
-    let mut out = Vec::with_capacity(cases.len());
-    for (i, case) in cases.iter().enumerate() {
-        let train: Vec<usize> = with.iter().copied().filter(|&j| j != i).collect();
-        let design: Vec<f64> = train.iter().flat_map(|&j| row(&cases[j])).collect();
-        let y: Vec<f64> = train
-            .iter()
-            .map(|&j| shifts[j].unwrap_or(f64::NAN))
-            .collect();
-        let fit = least_squares("exit-shift law", &design, 3, &y, None)?;
-        let x = row(case);
-        let shift: f64 = (0..3).map(|k| fit.param(k).0 * x[k]).sum();
-        let flow = close_at_exit(
-            &case.model,
-            ExitCondition::ZeroStressAt {
-                r_e: case.model.r1 - shift,
-            },
-            opts,
-        );
-        out.push(LooPrediction::new(case, shift, shifts[i], flow));
-    }
-    Ok(out)
+    let predicted = leave_one_out_linear_law(
+        "exit-shift law (leave-one-out)",
+        ": a system counts where its fitted A gives a zero-stress radius",
+        cases,
+        &shifts,
+        |c| [1.0, c.d_p, c.model.r1],
+    )?;
+    Ok(cases
+        .iter()
+        .zip(predicted)
+        .zip(&shifts)
+        .map(|((case, shift), &own)| {
+            let r_e = case.model.r1 - shift;
+            let flow = close_at_exit(&case.model, ExitCondition::ZeroStressAt { r_e }, opts);
+            LooPrediction::new(case, shift, own, flow)
+        })
+        .collect())
 }
 
 /// The fraction law of Fig. 7, leave-one-out: the exit fraction of system i from a linear law
@@ -266,39 +250,62 @@ pub fn leave_one_out_fraction_law(
     cases: &[ClosureCase],
     opts: &ClosureOptions,
 ) -> Result<Vec<LooPrediction>, FitError> {
-    let with: Vec<usize> = (0..cases.len())
-        .filter(|&i| cases[i].exit_fraction.is_some_and(f64::is_finite))
+    let fractions: Vec<Option<f64>> = cases
+        .iter()
+        .map(|c| c.exit_fraction.filter(|f| f.is_finite()))
         .collect();
+    let predicted = leave_one_out_linear_law(
+        "exit-fraction law (leave-one-out)",
+        ": a system counts where its run measured the exit-stress fraction",
+        cases,
+        &fractions,
+        |c| [1.0, c.d0 / c.d_p, c.mu_p],
+    )?;
+    Ok(cases
+        .iter()
+        .zip(predicted)
+        .map(|(case, fraction)| {
+            let condition = ExitCondition::ExitFraction {
+                fraction: fraction.clamp(0.0, 0.99),
+            };
+            let flow = close_at_exit(&case.model, condition, opts);
+            LooPrediction::new(case, fraction, case.exit_fraction, flow)
+        })
+        .collect())
+}
+
+/// For each case, the value of a linear law y = c . row(case) (three constants) fitted by
+/// least squares to the other cases' `values` (those that have one). Needs five cases with a
+/// value.
+fn leave_one_out_linear_law(
+    what: &'static str,
+    hint: &str,
+    cases: &[ClosureCase],
+    values: &[Option<f64>],
+    row: impl Fn(&ClosureCase) -> [f64; 3],
+) -> Result<Vec<f64>, FitError> {
+    let with: Vec<usize> = (0..cases.len()).filter(|&i| values[i].is_some()).collect();
     if with.len() < 5 {
         return Err(FitError::TooFewPoints {
-            what: "exit-fraction law (leave-one-out)",
+            what,
             need: 5,
             got: with.len(),
-            hint: ": a system counts where its run measured the exit-stress fraction".into(),
+            hint: hint.into(),
         });
     }
-    let row = |c: &ClosureCase| [1.0, c.d0 / c.d_p, c.mu_p];
-    let mut out = Vec::with_capacity(cases.len());
-    for (i, case) in cases.iter().enumerate() {
-        let train: Vec<usize> = with.iter().copied().filter(|&j| j != i).collect();
-        let design: Vec<f64> = train.iter().flat_map(|&j| row(&cases[j])).collect();
-        let y: Vec<f64> = train
-            .iter()
-            .map(|&j| cases[j].exit_fraction.unwrap_or(f64::NAN))
-            .collect();
-        let fit = least_squares("exit-fraction law (Fig. 7)", &design, 3, &y, None)?;
-        let x = row(case);
-        let fraction: f64 = (0..3).map(|k| fit.param(k).0 * x[k]).sum();
-        let flow = close_at_exit(
-            &case.model,
-            ExitCondition::ExitFraction {
-                fraction: fraction.clamp(0.0, 0.99),
-            },
-            opts,
-        );
-        out.push(LooPrediction::new(case, fraction, case.exit_fraction, flow));
-    }
-    Ok(out)
+    (0..cases.len())
+        .map(|i| {
+            let train: Vec<usize> = with.iter().copied().filter(|&j| j != i).collect();
+            let design: Vec<f64> = train.iter().flat_map(|&j| row(&cases[j])).collect();
+            let y: Vec<f64> = train
+                .iter()
+                .map(|&j| values[j].unwrap_or(f64::NAN))
+                .collect();
+            let fit = least_squares(what, &design, 3, &y, None)?;
+            let x = row(&cases[i]);
+            Ok((0..3).map(|k| fit.param(k).0 * x[k]).sum())
+        })
+        .collect()
 }
 
 /// Largest and root-mean-square |relative error| of the predictions that were made, and how
@@ -313,22 +320,11 @@ pub fn error_summary(rows: &[LooPrediction]) -> (f64, f64, usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::theory::rheology::{LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction};
+    use crate::theory::exit_closure::tests::base_case_with_orifice;
 
     /// A wedge of full angle 30 degrees with orifice `d0` (cm), the base-case rheology.
     fn case(name: &str, d0: f64, mu_p: f64) -> ClosureCase {
-        let r1 = d0 / (2.0 * 15f64.to_radians().sin());
-        let model = MuIModel::new(
-            MuILaw::Linear(LinearFriction::new(0.36, 0.7).unwrap()),
-            SolidFraction::new(0.60, 0.3, PHI_MIN_DEFAULT).unwrap(),
-            2.5,
-            0.1,
-            981.0,
-            0.0,
-            r1,
-            r1 + 10.0,
-        )
-        .unwrap();
+        let model = base_case_with_orifice(d0);
         ClosureCase {
             name: name.into(),
             model,

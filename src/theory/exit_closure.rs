@@ -155,22 +155,13 @@ pub fn close_at_exit(
     let a = if scan.iter().any(|&(a, v)| v == 0.0 && a == bracket[1]) {
         bracket[1]
     } else {
-        let problem = RootProblem {
-            residual: &residual,
-            scale: a_hi,
-        };
-        let result = Executor::new(
-            problem,
-            BrentRoot::new(bracket[0] / a_hi, bracket[1] / a_hi, opts.rtol_a),
-        )
-        .configure(|s| s.max_iters(200))
-        .run()
-        .map_err(|e| closure_error(condition, format!("Brent's method failed: {e}")))?;
-        let u = result
-            .state()
-            .get_best_param()
-            .copied()
-            .ok_or_else(|| closure_error(condition, "Brent's method gave no root".into()))?;
+        let scaled = |u: f64| residual.at(u * a_hi);
+        let u = brent_root(
+            &scaled,
+            [bracket[0] / a_hi, bracket[1] / a_hi],
+            opts.rtol_a,
+            condition,
+        )?;
         u * a_hi
     };
     let value = f(a)?;
@@ -225,19 +216,12 @@ pub fn zero_stress_radius(model: &MuIModel, opts: &ClosureOptions) -> Result<f64
                 let (v, _) = m.signed_sigma_rr(&[r], &opts.ode)?;
                 Ok(v[0] / m.stress_scale())
             };
-            let problem = FnProblem(&f);
-            let result = Executor::new(
-                problem,
-                BrentRoot::new(radii[i - 1], radii[i], opts.rtol_a * model.r2),
-            )
-            .configure(|s| s.max_iters(200))
-            .run()
-            .map_err(|e| closure_error(condition, format!("Brent's method failed: {e}")))?;
-            return result
-                .state()
-                .get_best_param()
-                .copied()
-                .ok_or_else(|| closure_error(condition, "Brent's method gave no root".into()));
+            return brent_root(
+                &f,
+                [radii[i - 1], radii[i]],
+                opts.rtol_a * model.r2,
+                condition,
+            );
         }
         r_lo *= 0.5;
     }
@@ -250,9 +234,28 @@ pub fn zero_stress_radius(model: &MuIModel, opts: &ClosureOptions) -> Result<f64
     ))
 }
 
-struct FnProblem<'a, F: Fn(f64) -> Result<f64, TheoryError>>(&'a F);
+/// The root of `f` in `bracket` (a sign change) by argmin's BrentRoot to tolerance `tol`.
+fn brent_root(
+    f: &dyn Fn(f64) -> Result<f64, TheoryError>,
+    bracket: [f64; 2],
+    tol: f64,
+    condition: ExitCondition,
+) -> Result<f64, TheoryError> {
+    let result = Executor::new(FnProblem(f), BrentRoot::new(bracket[0], bracket[1], tol))
+        .configure(|s| s.max_iters(200))
+        .run()
+        .map_err(|e| closure_error(condition, format!("Brent's method failed: {e}")))?;
+    result
+        .state()
+        .get_best_param()
+        .copied()
+        .ok_or_else(|| closure_error(condition, "Brent's method gave no root".into()))
+}
 
-impl<F: Fn(f64) -> Result<f64, TheoryError>> CostFunction for FnProblem<'_, F> {
+/// A fallible scalar function as argmin's cost function.
+struct FnProblem<'a>(&'a dyn Fn(f64) -> Result<f64, TheoryError>);
+
+impl CostFunction for FnProblem<'_> {
     type Param = f64;
     type Output = f64;
 
@@ -348,31 +351,21 @@ impl Residual {
     }
 }
 
-struct RootProblem<'a> {
-    residual: &'a Residual,
-    scale: f64,
-}
-
-impl CostFunction for RootProblem<'_> {
-    type Param = f64;
-    type Output = f64;
-
-    fn cost(&self, u: &f64) -> Result<f64, argmin::core::Error> {
-        self.residual
-            .at(u * self.scale)
-            .map_err(|e| argmin::core::Error::msg(e.to_string()))
-    }
-}
-
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::theory::rheology::{LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction};
 
     /// S2 at full height with the base-case rheology of the paper (mu_s 0.36, a 0.7, phi0
     /// 0.60, c 0.3).
     fn s2() -> MuIModel {
-        let r1 = 0.8 / (2.0 * 15f64.to_radians().sin());
+        base_case_with_orifice(0.8)
+    }
+
+    /// The base-case wedge (30 degrees, 10 cm of fill, 1 mm grains) and rheology with orifice
+    /// width `d0` (cm), A = 0.
+    pub(crate) fn base_case_with_orifice(d0: f64) -> MuIModel {
+        let r1 = d0 / (2.0 * 15f64.to_radians().sin());
         MuIModel::new(
             MuILaw::Linear(LinearFriction::new(0.36, 0.7).unwrap()),
             SolidFraction::new(0.60, 0.3, PHI_MIN_DEFAULT).unwrap(),
