@@ -1,6 +1,7 @@
 //! LAMMPS against the native engine on one configuration, force for force: the same grains
 //! must feel the same forces and torques, and follow the same trajectory for a few hundred
-//! steps.
+//! steps; once with the paper's smooth walls and once with side walls of friction mu_w = 0.5
+//! (LAMMPS `fix wall/gran/region hooke/history`), where grains slide on the walls.
 //!
 //! The configuration: the lower part (r < r1 + 15 d_p) of the committed LAMMPS S2-ci static
 //! bed (`reference_data/lammps/S2-ci`, first static frame): dense, polydisperse, resting on
@@ -59,11 +60,27 @@ const CONTACT_TOL: f64 = 1e-9;
 /// within 50 steps.
 const TRAJECTORY_TOL: f64 = 1e-12;
 
-/// The scene of the committed reference run.
-fn scene() -> HopperScene {
+/// Friction of the side walls in the frictional case (the paper's Fig. 17).
+const MU_W: f64 = 0.5;
+
+/// The side walls of a case.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Walls {
+    /// The paper's frictionless walls.
+    Smooth,
+    /// Side walls of friction [`MU_W`].
+    Frictional,
+}
+
+/// The scene of the committed reference run, with the case's side walls.
+fn scene(walls: Walls) -> HopperScene {
     let text =
         std::fs::read_to_string(repo().join("reference_data/lammps/S2-ci/scene.toml")).unwrap();
-    toml::from_str(&text).unwrap()
+    let mut s: HopperScene = toml::from_str(&text).unwrap();
+    if walls == Walls::Frictional {
+        s.wall.mu_w = MU_W;
+    }
+    s
 }
 
 /// The configuration (see the module doc), in the deck's box.
@@ -107,8 +124,8 @@ fn write_configuration(scene: &HopperScene, path: &Path) {
     .unwrap();
 }
 
-/// One LAMMPS run shared by the tests of this file (kept in memory: a static is never
-/// dropped, so its folder is removed as soon as it has been read).
+/// One LAMMPS run per case, shared by the checks of this file (kept in memory: a static is
+/// never dropped, so its folder is removed as soon as it has been read).
 struct LammpsRun {
     config: DataFile,
     frames: Vec<ParticleFrame>,
@@ -116,13 +133,18 @@ struct LammpsRun {
     seconds: f64,
 }
 
-fn lammps_run() -> Option<&'static LammpsRun> {
-    static RUN: OnceLock<Option<LammpsRun>> = OnceLock::new();
-    RUN.get_or_init(|| {
+fn lammps_run(walls: Walls) -> Option<&'static LammpsRun> {
+    static SMOOTH: OnceLock<Option<LammpsRun>> = OnceLock::new();
+    static FRICTIONAL: OnceLock<Option<LammpsRun>> = OnceLock::new();
+    let cell = match walls {
+        Walls::Smooth => &SMOOTH,
+        Walls::Frictional => &FRICTIONAL,
+    };
+    cell.get_or_init(|| {
         let venv = lammps_venv("consistency_forces")?;
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path().to_path_buf();
-        let s = scene();
+        let s = scene(walls);
         write_wedge_deck(&s, &dir, true).unwrap();
         std::fs::copy(
             repo().join("lammps_inputs/checks/forces.in"),
@@ -335,10 +357,29 @@ fn wall_contacts(pos: &[[f64; 3]], radius: &[f64], e: &Engine) -> [usize; 3] {
 }
 
 fn same_configuration_same_forces_and_trajectory() {
-    let Some(run) = lammps_run() else {
+    forces_and_trajectory_agree(Walls::Smooth);
+}
+
+fn frictional_walls_same_forces_and_trajectory() {
+    forces_and_trajectory_agree(Walls::Frictional);
+}
+
+/// Grains sliding on a frictional wall in the engine now: |F_t| = mu_w |F_n| (to 1e-9).
+fn wall_sliding(e: &Engine) -> usize {
+    e.wall_contacts()
+        .iter()
+        .filter(|c| {
+            let cap = e.config.walls[c.wall].law.mu_p * norm(c.normal);
+            cap > 0.0 && norm(c.tangential) >= cap * (1.0 - 1e-9)
+        })
+        .count()
+}
+
+fn forces_and_trajectory_agree(walls: Walls) {
+    let Some(run) = lammps_run(walls) else {
         return;
     };
-    let scene = scene();
+    let scene = scene(walls);
     let mut e = native_engine(&scene, run);
     eprintln!(
         "consistency_forces: {} grains, LAMMPS {:.1} s for {N_STEPS} steps",
@@ -390,11 +431,13 @@ fn same_configuration_same_forces_and_trajectory() {
         let k = index[&f0.id[i]];
         let p = &e.particles;
         let mut native = e.config.body.force(p.mass[k], p.pos[k]);
+        // At setup no history has built up: the wall forces are normal only.
         for w in &e.config.walls {
-            if let Some((fw, _)) = w.force(p.pos[k], p.vel[k], p.radius[k], p.mass[k]) {
+            let (x, v, omega) = (p.pos[k], p.vel[k], p.omega[k]);
+            if let Some((c, _)) = w.contact(x, v, omega, p.radius[k], p.mass[k], None, false) {
                 n_wall += 1;
-                for d in 0..3 {
-                    native[d] += fw[d];
+                for (f, fw) in native.iter_mut().zip(c.normal) {
+                    *f += fw;
                 }
             }
         }
@@ -415,6 +458,7 @@ fn same_configuration_same_forces_and_trajectory() {
     let mu_p = scene.contact.mu_p;
     let mut sliding_seen = 0;
     let mut wall_seen = [0usize; 3];
+    let mut wall_sliding_seen = 0;
     let mut max_pos = 0.0f64;
     eprintln!(
         "| step | force | torque | |dx|/d_p | |dv|/sqrt(g d_p) | contacts L/N | sliding L/N | wall contacts L/N (left, right, plate) |"
@@ -497,6 +541,7 @@ fn same_configuration_same_forces_and_trajectory() {
                     assert!(m.torque_scale > 0.1, "no torque at step {}", e.step);
                 }
             }
+            wall_sliding_seen = wall_sliding_seen.max(wall_sliding(&e));
             assert!(
                 m.position < TRAJECTORY_TOL,
                 "step {}: positions part by {:.2e} d_p",
@@ -510,13 +555,17 @@ fn same_configuration_same_forces_and_trajectory() {
         e.step().unwrap();
     }
     eprintln!(
-        "max position divergence {max_pos:.2e} d_p; sliding contacts (min of both) {sliding_seen}, wall contacts {wall_seen:?}"
+        "{walls:?} walls: max position divergence {max_pos:.2e} d_p; sliding contacts (min of both) {sliding_seen}, wall contacts {wall_seen:?}, grains sliding on a wall (native, most at one step) {wall_sliding_seen}"
     );
     assert!(sliding_seen > 0, "no contact slid");
     assert!(
         wall_seen.iter().all(|&n| n > 0),
         "a wall had no contact: {wall_seen:?}"
     );
+    match walls {
+        Walls::Smooth => assert_eq!(wall_sliding_seen, 0),
+        Walls::Frictional => assert!(wall_sliding_seen > 0, "no grain slid on a wall"),
+    }
 }
 
 fn index_of(e: &Engine, id: u64) -> usize {
@@ -527,10 +576,10 @@ fn index_of(e: &Engine, id: u64) -> usize {
 /// parameter, changed on the native side only) is caught at step 1, the first step with
 /// tangential forces, and moves the trajectory beyond its bound within 50 steps.
 fn perturbed_kt_fails_the_force_comparison() {
-    let Some(run) = lammps_run() else {
+    let Some(run) = lammps_run(Walls::Smooth) else {
         return;
     };
-    let mut scene = scene();
+    let mut scene = scene(Walls::Smooth);
     scene.contact.kt *= 1.01;
     let mut e = native_engine(&scene, run);
     let m0 = compare(&run.frames[0], &e, &scene);
@@ -555,6 +604,29 @@ fn perturbed_kt_fails_the_force_comparison() {
     );
 }
 
+/// With frictional walls, the native walls' kt off by 1 % is caught at step 1 on the grains
+/// touching them, the pair law being the same.
+fn perturbed_wall_kt_fails_the_force_comparison() {
+    let Some(run) = lammps_run(Walls::Frictional) else {
+        return;
+    };
+    let mut scene = scene(Walls::Frictional);
+    scene.wall.kt = Some(scene.wall.kt() * 1.01);
+    let mut e = native_engine(&scene, run);
+    let m0 = compare(&run.frames[0], &e, &scene);
+    e.step().unwrap();
+    let m1 = compare(&run.frames[1], &e, &scene);
+    eprintln!(
+        "wall kt x 1.01: step 0 force {:.2e}; step 1 force {:.2e}, torque {:.2e} (tolerance {FORCE_TOL:e})",
+        m0.force, m1.force, m1.torque
+    );
+    assert!(m0.force < FORCE_TOL);
+    assert!(
+        m1.force > 1e3 * FORCE_TOL && m1.torque > 1e3 * FORCE_TOL,
+        "a 1 % error in the wall's kt went unnoticed: {m1:?}"
+    );
+}
+
 fn main() {
     lammps_support::run_checks(&[
         (
@@ -564,6 +636,14 @@ fn main() {
         (
             "perturbed_kt_fails_the_force_comparison",
             perturbed_kt_fails_the_force_comparison,
+        ),
+        (
+            "frictional_walls_same_forces_and_trajectory",
+            frictional_walls_same_forces_and_trajectory,
+        ),
+        (
+            "perturbed_wall_kt_fails_the_force_comparison",
+            perturbed_wall_kt_fails_the_force_comparison,
         ),
     ]);
 }

@@ -1,7 +1,7 @@
 //! Physics checks of the native DEM against closed forms: binary collision (restitution and
 //! contact time of the linear spring-dashpot), stick-slip at the Coulomb limit, energy
-//! conservation without dissipation, particle-wall restitution, and refusal of
-//! under-resolved or overlapping setups.
+//! conservation without dissipation, particle-wall restitution, a grain rolling or sliding
+//! down a frictional wall, and refusal of under-resolved or overlapping setups.
 
 use hopper_fit::dem::contact::PairLaw;
 use hopper_fit::dem::{BodyForce, DemError, Domain, Engine, EngineConfig, Particles, PlaneWall};
@@ -241,7 +241,7 @@ fn energy_is_conserved_without_damping_or_friction() {
 fn particle_wall_impact_has_the_wall_restitution() {
     let m = mass(D);
     let wall_params = WallParams::for_restitution(2.568e6, m, 0.88);
-    let wall = PlaneWall::new([0.0; 3], [0.0, 0.0, 1.0], &wall_params);
+    let wall = PlaneWall::smooth([0.0; 3], [0.0, 0.0, 1.0], &wall_params, 1e-8);
     let mut p = Particles::default();
     p.push(1, [0.0, 0.0, 0.051], [0.0, 0.0, -20.0], 0.5 * D, m);
     let mut e = Engine::new(
@@ -260,6 +260,61 @@ fn particle_wall_impact_has_the_wall_restitution() {
     }
     let ratio = e.particles.vel[0][2] / 20.0;
     assert!((ratio - 0.88).abs() < 1e-3, "wall restitution {ratio}");
+}
+
+/// A grain pressed against a vertical wall with friction mu_w by a horizontal body force
+/// m a_x, gravity along the wall: for 10 ms from rest, the centre's mean acceleration down the
+/// wall (in g) and its spin against its speed, v_z / (omega_y R) at the end.
+fn down_a_frictional_wall(mu_w: f64, a_x: f64) -> (f64, f64) {
+    let (m, g, dt, t) = (mass(D), 981.0, 1e-6, 0.01);
+    let params = WallParams {
+        mu_w,
+        ..WallParams::for_restitution(2.568e6, m, 0.88)
+    };
+    let wall = PlaneWall::new([0.0; 3], [1.0, 0.0, 0.0], PairLaw::wall(&params, mu_w, dt));
+    let mut p = Particles::default();
+    // At the overlap of static equilibrium, kn delta = m a_x.
+    p.push(
+        1,
+        [0.5 * D - m * a_x / params.kn, 0.0, 0.0],
+        [0.0; 3],
+        0.5 * D,
+        m,
+    );
+    let body = BodyForce::Uniform {
+        accel: [-a_x, 0.0, -g],
+    };
+    let mut e = Engine::new(
+        config(&s2_contact(0.5), dt, vec![wall], body, open_domain()),
+        p,
+    )
+    .unwrap();
+    e.run((t / dt).round() as u64).unwrap();
+    let p = &e.particles;
+    let accel = -2.0 * p.pos[0][2] / (t * t) / g;
+    (accel, p.vel[0][2] / (p.omega[0][1] * 0.5 * D))
+}
+
+#[test]
+fn a_grain_rolls_down_a_frictional_wall_below_the_coulomb_limit_and_slides_at_mu_w_f_n() {
+    // Rolling without slip needs a friction of 2/7 m g (solid sphere), the centre then
+    // accelerates at 5/7 g and v = omega R; pressed with a_x = 2 g the cap mu_w m a_x = m g
+    // holds it (the undamped tangential spring swings the force up to 4/7 m g, still below).
+    let (roll, spin) = down_a_frictional_wall(0.5, 2.0 * 981.0);
+    assert!((roll - 5.0 / 7.0).abs() < 1e-3, "rolling: {roll} g");
+    assert!(
+        (spin + 1.0).abs() < 1e-2,
+        "rolling: v_z / (omega_y R) = {spin}"
+    );
+    // Pressed with a_x = 0.2 g the cap 0.1 m g is below 2/7 m g: the grain slides with the
+    // kinetic friction mu_w F_n, its centre at g - mu_w a_x = 0.9 g, spinning slower than it
+    // rolls.
+    let (slide, spin) = down_a_frictional_wall(0.5, 0.2 * 981.0);
+    assert!((slide - 0.9).abs() < 1e-3, "sliding: {slide} g");
+    assert!(spin < -1.5, "sliding: v_z / (omega_y R) = {spin}");
+    // Without friction it falls freely and does not spin.
+    let (free, _) = down_a_frictional_wall(0.0, 0.2 * 981.0);
+    assert!((free - 1.0).abs() < 1e-9, "smooth: {free} g");
 }
 
 /// A column of grains touching on a simple cubic lattice, on a floor between two side walls.
@@ -291,9 +346,9 @@ fn column(d: f64, n: usize) -> Particles {
 fn column_config(c: &ContactParams, wall: &WallParams, dt: f64, d: f64, n: usize) -> EngineConfig {
     let w = n as f64 * d * 1.001;
     let walls = vec![
-        PlaneWall::new([0.0; 3], [0.0, 0.0, 1.0], wall),
-        PlaneWall::new([0.0; 3], [1.0, 0.0, 0.0], wall),
-        PlaneWall::new([w, 0.0, 0.0], [-1.0, 0.0, 0.0], wall),
+        PlaneWall::smooth([0.0; 3], [0.0, 0.0, 1.0], wall, dt),
+        PlaneWall::smooth([0.0; 3], [1.0, 0.0, 0.0], wall, dt),
+        PlaneWall::smooth([w, 0.0, 0.0], [-1.0, 0.0, 0.0], wall, dt),
     ];
     let domain = Domain {
         lo: [0.0; 3],

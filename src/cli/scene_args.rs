@@ -41,6 +41,10 @@ pub struct SceneArgs {
     /// Particle friction coefficient mu_p.
     #[arg(long = "mu-p")]
     pub mu_p: Option<f64>,
+    /// Friction coefficient mu_w of the two side walls (default 0: smooth walls, as the
+    /// paper; the orifice plate stays frictionless).
+    #[arg(long = "mu-w")]
+    pub mu_w: Option<f64>,
     /// Time step (s).
     #[arg(long)]
     pub dt: Option<f64>,
@@ -77,6 +81,7 @@ impl SceneArgs {
                 l_y: self.ly,
                 d_p: self.dp,
                 mu_p: self.mu_p,
+                mu_w: self.mu_w,
                 dt: self.dt,
                 kn_factor: self.kn_factor,
                 fill_height: self.fill_height,

@@ -42,6 +42,43 @@ impl GrainParams {
         var("mu_p", real(self.mu_p), notes.mu_p);
         var("kn_wall", real(self.kn_wall), notes.kn_wall);
         var("gamma_n_wall", real(self.gamma_n_wall), notes.gamma_n_wall);
+        // The side walls' model. Smooth: LAMMPS's classic `hooke`, as the plate. Frictional:
+        // the `granular` form of the same law (Hookean normal spring, m_eff gamma_n damping,
+        // linear tangential spring with history, no tangential damping, Coulomb cap), which
+        // on a plane wall is the pair law with R_j = 0 up to round-off; the classic
+        // `hooke/history` wall of the 22 Jul 2025 release scales kt by the contact radius
+        // sqrt(R delta) (measured with `tests/consistency_forces.rs`), which the pair law
+        // does not.
+        let side_model = if self.mu_w > 0.0 {
+            format!(
+                "\"granular hooke {kn} {gn} damping mass_velocity tangential linear_history {kt} 0.0 {mu}\"",
+                kn = real(self.kn_wall),
+                gn = real(self.gamma_n_wall),
+                kt = real(self.kt_wall),
+                mu = real(self.mu_w),
+            )
+        } else {
+            format!(
+                "\"hooke {kn} NULL {gn} 0.0 0.0 0\"",
+                kn = real(self.kn_wall),
+                gn = real(self.gamma_n_wall),
+            )
+        };
+        var(
+            "kt_wall",
+            real(self.kt_wall),
+            "side-wall tangential stiffness (dyn/cm)",
+        );
+        var(
+            "mu_w",
+            real(self.mu_w),
+            "side-wall friction mu_w (0: smooth walls)",
+        );
+        var(
+            "wall_side_model",
+            side_model,
+            "side-wall model and its arguments (fix wall/gran/region)",
+        );
         var("dt", real(self.dt), "time step (s)");
         var("g", real(self.g), notes.g);
     }

@@ -143,7 +143,24 @@ mod tests {
         assert!(text.contains("variable        kn               string 2.5680000000000000e6"));
         assert_eq!(
             text.lines().filter(|l| l.starts_with("variable")).count(),
-            47
+            50
         );
+        assert!(text.contains(
+            "variable        wall_side_model  string \"hooke 2.5680000000000000e6 NULL "
+        ));
+    }
+
+    #[test]
+    fn frictional_side_walls_take_the_history_model_and_mu_w() {
+        let mut s = system("S2").unwrap();
+        s.wall.mu_w = 0.5;
+        let text = WedgeParams::from_scene(&s).unwrap().render(&s.name);
+        assert!(text.contains(
+            "variable        wall_side_model  string \"granular hooke 2.5680000000000000e6 "
+        ));
+        assert!(text.contains(" tangential linear_history "));
+        assert!(text.contains("variable        mu_w             string 5.0000000000000000e-1"));
+        let kt = format!("{:.16e}", 2.0 / 7.0 * s.wall.kn);
+        assert!(text.contains(&format!("variable        kt_wall          string {kt}")));
     }
 }

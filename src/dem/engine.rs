@@ -12,7 +12,7 @@ use super::integrator::{final_integrate, initial_integrate};
 use super::neighbor::{Domain, NeighborList};
 use super::pair_pass::{BlockPass, MAX_OVERLAP_FRACTION, Worst, worse};
 use super::state::{Particles, add_assign, sub_assign, sub_scaled};
-use super::walls::PlaneWall;
+use super::walls::{PlaneWall, WallContact};
 use crate::frame::{ParticleFrame, SimBox};
 
 /// Fewest time steps per binary collision time the engine accepts (the paper uses 50).
@@ -26,7 +26,8 @@ pub const MAX_WALLS: usize = 64;
 pub struct EngineConfig {
     /// Pair law and time step.
     pub law: PairLaw,
-    /// Plane walls (index = wall number in error messages).
+    /// Plane walls (index = wall number in error messages); their laws take the time step of
+    /// `law`.
     pub walls: Vec<PlaneWall>,
     /// Gravity.
     pub body: BodyForce,
@@ -56,6 +57,9 @@ pub struct Engine {
     pair_lever: Vec<[f64; 3]>,
     /// Per particle, bit `w` set when wall `w` may touch it before the next rebuild.
     near_walls: Vec<u64>,
+    /// Per wall, its entry among a grain's wall histories (`Particles::wall_shear`), for the
+    /// frictional walls.
+    wall_slot: Vec<Option<usize>>,
     /// Some grain is fixed (the chute base).
     any_fixed: bool,
     /// SIMD instruction set of the pair pass, detected once.
@@ -65,8 +69,11 @@ pub struct Engine {
 impl Engine {
     /// Checks the time step against the stiffest contact, builds the neighbour list and
     /// evaluates the initial forces (without advancing the history, as LAMMPS's setup).
-    pub fn new(config: EngineConfig, particles: Particles) -> Result<Self, DemError> {
+    pub fn new(mut config: EngineConfig, particles: Particles) -> Result<Self, DemError> {
         let law = config.law;
+        for w in &mut config.walls {
+            w.law.dt = law.dt;
+        }
         if !(law.dt > 0.0 && law.dt.is_finite()) {
             return Err(DemError::Invalid(format!(
                 "time step {} s is not positive",
@@ -89,7 +96,7 @@ impl Engine {
             let m = particles.min_mass();
             let mut t_col = half_period(law.kn, law.gamma_n, 0.5 * m);
             for w in &config.walls {
-                t_col = t_col.min(half_period(w.kn, w.gamma_n, m));
+                t_col = t_col.min(half_period(w.law.kn, w.law.gamma_n, m));
             }
             if law.dt > t_col / MIN_STEPS_PER_COLLISION {
                 return Err(DemError::TimeStepTooLarge {
@@ -100,6 +107,18 @@ impl Engine {
             }
         }
         let mut particles = particles;
+        let mut slots = 0;
+        let wall_slot: Vec<Option<usize>> = config
+            .walls
+            .iter()
+            .map(|w| {
+                w.needs_history().then(|| {
+                    slots += 1;
+                    slots - 1
+                })
+            })
+            .collect();
+        particles.set_wall_slots(slots);
         let list = NeighborList::build(
             &mut particles,
             &config.domain,
@@ -118,6 +137,7 @@ impl Engine {
             pair_force: Vec::new(),
             pair_lever: Vec::new(),
             near_walls: Vec::new(),
+            wall_slot,
             any_fixed: false,
             arch: pulp::Arch::new(),
         };
@@ -216,22 +236,34 @@ impl Engine {
     /// The walls each particle may touch before the next rebuild: those closer than its
     /// radius plus the skin at the build (a grain moves less than skin / 2 between builds),
     /// so that the other grains skip the wall work. A wall behind which a grain sits counts
-    /// too (its distance is negative), though it exerts no force.
-    fn wall_candidates(&self) -> Vec<u64> {
-        let p = &self.particles;
+    /// too (its distance is negative), though it exerts no force. A grain's history against a
+    /// frictional wall out of its reach is cleared (it cannot be touching it).
+    fn wall_candidates(&mut self) -> Vec<u64> {
+        let p = &mut self.particles;
         let skin = self.config.skin;
-        p.pos
+        let walls = &self.config.walls;
+        let mask: Vec<u64> = p
+            .pos
             .iter()
             .zip(&p.radius)
             .map(|(&x, &r)| {
-                self.config
-                    .walls
+                walls
                     .iter()
                     .enumerate()
                     .filter(|(_, w)| w.distance(x) < r + skin)
                     .fold(0u64, |m, (k, _)| m | (1 << k))
             })
-            .collect()
+            .collect();
+        if p.wall_slots > 0 {
+            for (i, &m) in mask.iter().enumerate() {
+                for (w, slot) in self.wall_slot.iter().enumerate() {
+                    if let Some(s) = slot.filter(|_| m & (1 << w) == 0) {
+                        p.wall_shear[i * p.wall_slots + s] = [0.0; 3];
+                    }
+                }
+            }
+        }
+        mask
     }
 
     /// Removes the particles for which `remove(index)` is true, keeping the history of the
@@ -257,9 +289,16 @@ impl Engine {
         Ok(removed)
     }
 
-    /// Switches wall `index` on or off (the orifice plate).
+    /// Switches wall `index` on or off (the orifice plate); its contacts' histories start
+    /// anew, as those of a LAMMPS wall fix that is deleted and defined again.
     pub fn set_wall_enabled(&mut self, index: usize, enabled: bool) {
         self.config.walls[index].enabled = enabled;
+        if let Some(s) = self.wall_slot[index] {
+            let slots = self.particles.wall_slots;
+            for h in self.particles.wall_shear.iter_mut().skip(s).step_by(slots) {
+                *h = [0.0; 3];
+            }
+        }
     }
 
     /// Evaluates all forces and torques; `update` advances the pair history.
@@ -368,16 +407,28 @@ impl Engine {
         let (rev_offsets, rev_entry) = (&list.rev_offsets, &list.rev_entry);
         let (pair_force, pair_lever) = (&self.pair_force, &self.pair_lever);
         let near_walls = &self.near_walls[..n];
+        let (wall_slot, slots) = (&self.wall_slot, p.wall_slots);
+        let mut ws_blocks = Vec::with_capacity(nblocks);
+        {
+            let mut rest: &mut [[f64; 3]] = &mut p.wall_shear;
+            for b in 0..nblocks {
+                let len = slots * (block.min(n - b * block));
+                let (w, r) = std::mem::take(&mut rest).split_at_mut(len);
+                ws_blocks.push(w);
+                rest = r;
+            }
+        }
         let worst_walls = p
             .force
             .par_chunks_mut(block)
             .zip(p.torque.par_chunks_mut(block))
+            .zip(ws_blocks.into_par_iter())
             .enumerate()
-            .map(|(b, (f_out, t_out))| {
+            .map(|(b, ((f_out, t_out), shear))| {
                 let mut worst: Worst = (0.0, 0, 0);
                 for (local, (f, t)) in f_out.iter_mut().zip(t_out.iter_mut()).enumerate() {
                     let j = b * block + local;
-                    let (xj, vj, rj, mj) = (pos[j], vel[j], radius[j], mass[j]);
+                    let (xj, vj, wj, rj, mj) = (pos[j], vel[j], omega[j], radius[j], mass[j]);
                     for &k in &rev_entry[rev_offsets[j]..rev_offsets[j + 1]] {
                         let (fk, lk) = (pair_force[k as usize], pair_lever[k as usize]);
                         sub_assign(f, fk);
@@ -387,8 +438,16 @@ impl Engine {
                     while mask != 0 {
                         let w_idx = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
-                        if let Some((fw, overlap)) = cfg.walls[w_idx].force(xj, vj, rj, mj) {
+                        let history = wall_slot[w_idx].map(|s| &mut shear[local * slots + s]);
+                        let wall = &cfg.walls[w_idx];
+                        if let Some((c, overlap)) =
+                            wall.contact(xj, vj, wj, rj, mj, history, UPDATE)
+                        {
+                            // As LAMMPS: the contact's normal and tangential parts summed, then
+                            // added to the grain.
+                            let fw = std::array::from_fn(|k| c.normal[k] + c.tangential[k]);
                             add_assign(f, fw);
+                            sub_scaled(t, rj, c.torque_lever);
                             let frac = overlap / rj;
                             if frac > worst.0 {
                                 worst = worse(worst, (frac, ids[j], -(w_idx as i64) - 1));
@@ -474,6 +533,30 @@ impl Engine {
                     normal: pf.normal,
                     tangential: pf.tangential,
                 });
+            }
+        }
+        out
+    }
+
+    /// The grains touching a wall now, with the wall's forces on them (the history read, not
+    /// advanced), in particle order then wall order.
+    pub fn wall_contacts(&self) -> Vec<WallContact> {
+        let p = &self.particles;
+        let mut out = Vec::new();
+        for i in 0..p.len() {
+            for (w, wall) in self.config.walls.iter().enumerate() {
+                let mut h = self.wall_slot[w].map(|s| p.wall_shear[i * p.wall_slots + s]);
+                let (x, v, omega) = (p.pos[i], p.vel[i], p.omega[i]);
+                if let Some((c, _)) =
+                    wall.contact(x, v, omega, p.radius[i], p.mass[i], h.as_mut(), false)
+                {
+                    out.push(WallContact {
+                        id: p.id[i],
+                        wall: w,
+                        normal: c.normal,
+                        tangential: c.tangential,
+                    });
+                }
             }
         }
         out

@@ -45,5 +45,5 @@ pub use pair_pass::MAX_OVERLAP_FRACTION;
 pub use phase::Phase;
 pub use run_folder::simulate;
 pub use state::Particles;
-pub use walls::PlaneWall;
+pub use walls::{PlaneWall, WallContact};
 pub use wedge::{Progress, WedgeRun, WedgeSummary};

@@ -28,6 +28,12 @@ pub struct Particles {
     /// Fixed grains (the rough base of the inclined plane, LAMMPS `fix freeze`): never move,
     /// feel no gravity, and a pair with one of them has m_eff = mass of the other.
     pub fixed: Vec<bool>,
+    /// Tangential history of each grain against each frictional wall (cm), `wall_slots`
+    /// entries per grain in the grain's order (LAMMPS's `fix wall/gran` keeps it per atom
+    /// too); empty without wall friction.
+    pub wall_shear: Vec<[f64; 3]>,
+    /// Entries of `wall_shear` per grain: the number of frictional walls.
+    pub wall_slots: usize,
 }
 
 impl Particles {
@@ -63,6 +69,14 @@ impl Particles {
         self.force.push([0.0; 3]);
         self.torque.push([0.0; 3]);
         self.fixed.push(false);
+        self.wall_shear
+            .extend(std::iter::repeat_n([0.0; 3], self.wall_slots));
+    }
+
+    /// Gives every grain `slots` wall histories, all zero (the engine's frictional walls).
+    pub fn set_wall_slots(&mut self, slots: usize) {
+        self.wall_slots = slots;
+        self.wall_shear = vec![[0.0; 3]; slots * self.len()];
     }
 
     /// True when some grain is fixed.
@@ -107,6 +121,14 @@ impl Particles {
         filter(&mut self.force, keep);
         filter(&mut self.torque, keep);
         filter(&mut self.fixed, keep);
+        let slots = self.wall_slots;
+        if slots > 0 {
+            let mut k = 0;
+            self.wall_shear.retain(|_| {
+                k += 1;
+                keep.get((k - 1) / slots).copied().unwrap_or(false)
+            });
+        }
     }
 
     /// Reorders the particles so that new index `k` holds old particle `order[k]`.
@@ -123,6 +145,13 @@ impl Particles {
         apply(&mut self.force, order);
         apply(&mut self.torque, order);
         apply(&mut self.fixed, order);
+        let slots = self.wall_slots;
+        if slots > 0 {
+            self.wall_shear = order
+                .iter()
+                .flat_map(|&o| self.wall_shear[o * slots..(o + 1) * slots].iter().copied())
+                .collect();
+        }
     }
 }
 
@@ -181,5 +210,24 @@ mod tests {
         assert_eq!(p.id, vec![4, 1, 3]);
         assert_eq!(p.pos[0][0], 3.0);
         assert!((p.radius[0] - 0.08).abs() < 1e-15);
+    }
+
+    #[test]
+    fn wall_histories_follow_their_grains() {
+        let mut p = Particles::default();
+        for k in 0..4 {
+            p.push_sphere(k + 1, [k as f64, 0.0, 0.0], 0.05, 2.5);
+        }
+        p.set_wall_slots(2);
+        for (k, s) in p.wall_shear.iter_mut().enumerate() {
+            *s = [k as f64, 0.0, 0.0];
+        }
+        p.retain(&[true, false, true, true]);
+        p.permute(&[2, 0, 1]);
+        assert_eq!(p.id, vec![4, 1, 3]);
+        let first: Vec<f64> = p.wall_shear.iter().map(|s| s[0]).collect();
+        assert_eq!(first, vec![6.0, 7.0, 0.0, 1.0, 4.0, 5.0]);
+        p.push_sphere(9, [0.0; 3], 0.05, 2.5);
+        assert_eq!(p.wall_shear.len(), 8);
     }
 }

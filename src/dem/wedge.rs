@@ -156,16 +156,24 @@ impl WedgeLayout {
 /// Index of the orifice plate among the walls.
 pub const PLATE: usize = 2;
 
-/// The engine set up for a scene: walls (left, right, plate), radial gravity, periodic y.
+/// The engine set up for a scene: walls (left and right with the scene's mu_w, the smooth
+/// plate), radial gravity, periodic y.
 pub fn engine_for(
     scene: &HopperScene,
     layout: &WedgeLayout,
     particles: Particles,
 ) -> Result<Engine, DemError> {
+    // The side walls carry the scene's friction mu_w, the orifice plate none.
+    let side = PairLaw::wall(&scene.wall, scene.wall.mu_w, scene.dt);
     let walls = vec![
-        PlaneWall::new([0.0; 3], [layout.cos_a, 0.0, layout.sin_a], &scene.wall),
-        PlaneWall::new([0.0; 3], [-layout.cos_a, 0.0, layout.sin_a], &scene.wall),
-        PlaneWall::new([0.0, 0.0, layout.z_exit], [0.0, 0.0, 1.0], &scene.wall),
+        PlaneWall::new([0.0; 3], [layout.cos_a, 0.0, layout.sin_a], side),
+        PlaneWall::new([0.0; 3], [-layout.cos_a, 0.0, layout.sin_a], side),
+        PlaneWall::smooth(
+            [0.0, 0.0, layout.z_exit],
+            [0.0, 0.0, 1.0],
+            &scene.wall,
+            scene.dt,
+        ),
     ];
     let config = EngineConfig {
         law: PairLaw::new(&scene.contact, scene.dt),

@@ -89,8 +89,11 @@ impl ContactParams {
     }
 }
 
-/// Frictionless, inelastic plane walls (the wedge sides and the orifice plate). The wall is
-/// an infinitely heavy partner, so `m_eff = m` of the particle (LAMMPS `fix wall/gran`).
+/// Inelastic plane walls (the wedge sides and the orifice plate). The wall is an infinitely
+/// heavy partner, so `m_eff = m` of the particle (LAMMPS `fix wall/gran`). The paper's walls
+/// are smooth (`mu_w = 0`); with `mu_w > 0` the side walls carry the pair law's tangential
+/// spring and Coulomb cap (the paper's Fig. 17 uses mu_w = 0.5), the orifice plate stays
+/// frictionless.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallParams {
@@ -99,6 +102,18 @@ pub struct WallParams {
     /// Normal damping in 1/s, chosen so that a mean particle rebounds with the paper's
     /// e = 0.88 against the wall (see [`WallParams::for_restitution`]).
     pub gamma_n: f64,
+    /// Tangential stiffness of a frictional wall contact in dyn/cm; absent: 2/7 kn, as the
+    /// pairs (LAMMPS's `NULL`). See [`WallParams::kt`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kt: Option<f64>,
+    /// Friction coefficient mu_w of the two side walls; 0 (the default) is the paper's smooth
+    /// walls.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub mu_w: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl WallParams {
@@ -111,7 +126,14 @@ impl WallParams {
         Self {
             kn,
             gamma_n: 2.0 * zeta * (kn / mass).sqrt(),
+            kt: None,
+            mu_w: 0.0,
         }
+    }
+
+    /// Tangential stiffness of a frictional wall contact (dyn/cm): `kt`, else 2/7 kn.
+    pub fn kt(&self) -> f64 {
+        self.kt.unwrap_or(2.0 / 7.0 * self.kn)
     }
 
     /// Restitution of a particle of mass `mass` (g) against this wall.
@@ -134,6 +156,20 @@ impl WallParams {
             -1e-300,
             f64::INFINITY,
             "a non-negative damping",
+        )?;
+        check_open(
+            "wall.kt",
+            self.kt(),
+            -1e-300,
+            f64::INFINITY,
+            "a non-negative stiffness in dyn/cm",
+        )?;
+        check_open(
+            "wall.mu_w",
+            self.mu_w,
+            -1e-300,
+            f64::INFINITY,
+            "a non-negative friction coefficient",
         )
         .map_err(Into::into)
     }

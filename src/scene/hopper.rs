@@ -53,6 +53,8 @@ pub struct SceneOverrides {
     pub d_p: Option<f64>,
     /// Particle friction mu_p.
     pub mu_p: Option<f64>,
+    /// Friction mu_w of the side walls (0: the paper's smooth walls).
+    pub mu_w: Option<f64>,
     /// Time step (s).
     pub dt: Option<f64>,
     /// Multiple of the normal stiffness kn (particles and walls; kt = 2/7 kn follows). The
@@ -178,8 +180,10 @@ impl HopperScene {
             s.contact.kn = l3.kn * kn_factor;
             s.contact.kt = 2.0 / 7.0 * s.contact.kn;
             s.contact.gamma_n = l3.gamma_n * kn_factor.sqrt();
-            s.wall =
-                WallParams::for_restitution(s.contact.kn, s.mean_mass(), self.wall_restitution());
+            s.wall = WallParams {
+                mu_w: self.wall.mu_w,
+                ..WallParams::for_restitution(s.contact.kn, s.mean_mass(), self.wall_restitution())
+            };
             s.dt = s.collision_time() / 50.0;
             s.geometry.l_y *= ratio;
         }
@@ -203,6 +207,7 @@ impl HopperScene {
             s.contact.gamma_n *= f.sqrt();
             s.contact.gamma_t *= f.sqrt();
             s.wall.kn *= f;
+            s.wall.kt = s.wall.kt.map(|kt| kt * f);
             s.wall.gamma_n *= f.sqrt();
             s.dt *= s.collision_time() / t_col;
         }
@@ -231,6 +236,9 @@ impl HopperScene {
         }
         if let Some(v) = o.mu_p {
             s.contact.mu_p = v;
+        }
+        if let Some(v) = o.mu_w {
+            s.wall.mu_w = v;
         }
         if let Some(v) = o.dt {
             s.dt = v;

@@ -44,6 +44,10 @@ pub struct GrainParams {
     pub kn_wall: f64,
     /// Wall damping (1/s), multiplied by m_eff = m (infinitely heavy wall).
     pub gamma_n_wall: f64,
+    /// Tangential stiffness of a frictional side wall (dyn/cm).
+    pub kt_wall: f64,
+    /// Friction of the side walls mu_w (0: smooth).
+    pub mu_w: f64,
     /// Time step (s).
     pub dt: f64,
     /// Gravity magnitude g (cm/s^2).
@@ -73,6 +77,8 @@ impl GrainParams {
             mu_p: contact.mu_p,
             kn_wall: wall.kn,
             gamma_n_wall: wall.gamma_n,
+            kt_wall: wall.kt(),
+            mu_w: wall.mu_w,
             dt,
             g,
         }
