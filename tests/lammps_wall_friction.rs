@@ -27,8 +27,7 @@ fn a_frictional_deck_runs_with_history_walls_of_mu_w() {
     let log = std::fs::read_to_string(dir.join("log.lammps")).unwrap();
     let fix = |id: &str| {
         log.lines()
-            .filter(|l| l.starts_with(&format!("fix             {id} all wall/gran/region")))
-            .next_back()
+            .rfind(|l| l.starts_with(&format!("fix             {id} all wall/gran/region")))
             .unwrap_or_else(|| panic!("no fix {id} in log.lammps"))
             .to_string()
     };

@@ -26,6 +26,7 @@ use crate::cg::{
     CgError, CgFields, DeriveOptions, Layout, RunAverage, ShearRate, StressSource, average_blocks,
     average_runs,
 };
+use crate::fit::angular::{AngularProfile, angular_profiles, fit_centre_line};
 use crate::fit::{
     CentralRegion, I_MIN, exit_stress_fraction, fit_stress_ratio, fit_velocity_constant,
 };
@@ -73,6 +74,10 @@ pub struct Summary {
     pub a_fitted: Option<Estimate>,
     /// R^2 of the fit of Eq. 4.
     pub a_r_squared: Option<f64>,
+    /// A of Eq. 4 on the centre line, |theta| <= theta_w / 6, from the 2-D map's cells
+    /// ([`crate::fit::angular`]; equal to `a_fitted` for radial flow, above it when frictional
+    /// walls slow the grains beside them); standard error as for `a_fitted`.
+    pub a_centre_line: Option<Estimate>,
     /// Level of the stress ratio k in the central region, with its standard error.
     pub k_fitted: Option<Estimate>,
     /// Whether k is flat there (drift within 10 %).
@@ -158,6 +163,8 @@ pub struct Analysis {
     pub profile: Option<RunAverage>,
     /// 2-D map during flow.
     pub map: Option<RunAverage>,
+    /// -r v_r against theta at a few radii, from the map (empty without one).
+    pub angular: Vec<AngularProfile>,
     /// Radial profile of the static bed.
     pub static_profile: Option<RunAverage>,
     /// Both models at the profile's radii inside [r1, r2].
@@ -347,6 +354,7 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
     );
     let mut profile = None;
     let mut map = None;
+    let mut angular = Vec::new();
     let mut theory = Vec::new();
     if !flow.fields.is_empty() {
         let raw = average_runs(&flow.fields)?;
@@ -396,7 +404,9 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
                 h: d_p,
             };
             maps.derive(layout, &derive);
-            map = Some(maps.combine().context("averaging 2-D maps")?);
+            let m = maps.combine().context("averaging 2-D maps")?;
+            angular = flow_across_the_wedge(&mut s, &m, &maps.fields, region, scene, r2);
+            map = Some(m);
         }
     }
     let mut statics = PerRun::new(
@@ -422,6 +432,7 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
         summary: s,
         profile,
         map,
+        angular,
         static_profile,
         theory,
         runs,
@@ -432,6 +443,61 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
 const NO_CONTACT_STRESS: &str = "k, the exit stress, the mu(I) fits (Eqs. 26-27) and the theory \
     comparisons: not made, the inputs carry no contact stress (no `dump local` contacts, no \
     per-atom stress columns), and the streaming part alone describes another flow";
+
+/// Radii of the angular profiles, as fractions of the fill r1..r2.
+const ANGULAR_RADII: [f64; 3] = [0.25, 0.5, 0.75];
+/// Theta bins across the wedge of the angular profiles (odd: one on the centre line).
+const ANGULAR_BINS: usize = 7;
+
+/// The centre-line A (`s.a_centre_line`, cells with |theta| <= theta_w / 6; its error the
+/// spread of the per-run fits with two or more runs) and the angular profiles
+/// ([`angular_of_map`]) of the averaged map `m`, given the per-run maps `per_run`.
+fn flow_across_the_wedge(
+    s: &mut Summary,
+    m: &RunAverage,
+    per_run: &[CgFields],
+    region: CentralRegion,
+    scene: &HopperScene,
+    r2: f64,
+) -> Vec<AngularProfile> {
+    let theta_w = scene.geometry.theta_w();
+    let centre = |f: &CgFields| fit_centre_line(&f.r, &f.theta, &f.v_r, region, theta_w / 6.0);
+    match centre(&m.mean) {
+        Ok(fit) => {
+            let fits: Vec<f64> = per_run
+                .iter()
+                .filter_map(|f| centre(f).ok())
+                .map(|f| f.a)
+                .collect();
+            let se = if fits.len() > 1 {
+                mean_se(&fits).1
+            } else {
+                fit.a_se
+            };
+            s.a_centre_line = Some(Estimate::new(fit.a, se));
+        }
+        Err(e) => s.warnings.push(format!("centre-line A: {e}")),
+    }
+    angular_of_map(m, scene, r2)
+}
+
+/// -r v_r against theta ([`angular_profiles`]) at [`ANGULAR_RADII`] of the fill r1..r2 (cm),
+/// in annuli one d_p either side, from a 2-D map.
+pub fn angular_of_map(m: &RunAverage, scene: &HopperScene, r2: f64) -> Vec<AngularProfile> {
+    let theta_w = scene.geometry.theta_w();
+    let r1 = scene.geometry.r1();
+    let radii = ANGULAR_RADII.map(|f| r1 + f * (r2 - r1));
+    angular_profiles(
+        &m.mean.r,
+        &m.mean.theta,
+        &m.mean.v_r,
+        &m.se.v_r,
+        &radii,
+        scene.particles.d_p,
+        theta_w,
+        ANGULAR_BINS,
+    )
+}
 
 /// The fits that need the stress, on the run-averaged flow profile `avg`: k in the central
 /// region, the exit-stress fraction (Fig. 7), the mu(I) rheology (Eqs. 26-27), Savage's A

@@ -15,7 +15,7 @@ use crate::io::table::write_table;
 use crate::scene::HopperScene;
 
 /// The files [`write()`] creates in the output folder.
-pub const OUTPUT_FILES: [&str; 13] = [
+pub const OUTPUT_FILES: [&str; 15] = [
     "fits.json",
     "profile.csv",
     "profile.parquet",
@@ -29,6 +29,8 @@ pub const OUTPUT_FILES: [&str; 13] = [
     "theory.parquet",
     "window_starts.csv",
     "window_starts.parquet",
+    "angular_profile.csv",
+    "angular_profile.parquet",
 ];
 
 fn averaged(avg: &RunAverage) -> Result<DataFrame> {
@@ -51,6 +53,33 @@ fn averaged(avg: &RunAverage) -> Result<DataFrame> {
 fn both(df: &mut DataFrame, dir: &Path, stem: &str) -> Result<()> {
     write_table(df, &dir.join(format!("{stem}.csv")))?;
     write_table(df, &dir.join(format!("{stem}.parquet")))
+}
+
+/// The angular profiles, one row per (radius, theta bin): -r v_r, its error, the cells, and
+/// -r v_r over the fitted A (1 for the radial flow of Eq. 4).
+fn angular_table(analysis: &Analysis) -> Result<DataFrame> {
+    let a = analysis.summary.a_fitted.map_or(f64::NAN, |e| e.value);
+    let (mut r, mut theta, mut local, mut se, mut cells, mut rel) =
+        (vec![], vec![], vec![], vec![], vec![], vec![]);
+    for p in &analysis.angular {
+        r.extend(std::iter::repeat_n(p.r, p.theta.len()));
+        theta.extend(p.theta.iter().map(|t| t.to_degrees()));
+        local.extend_from_slice(&p.a_local);
+        se.extend_from_slice(&p.a_local_se);
+        cells.extend(p.cells.iter().map(|&n| n as u64));
+        rel.extend(p.relative_to(a));
+    }
+    Ok(DataFrame::new(
+        r.len(),
+        vec![
+            Column::new("r_cm".into(), r),
+            Column::new("theta_deg".into(), theta),
+            Column::new("minus_r_v_r_cm2_per_s".into(), local),
+            Column::new("minus_r_v_r_se".into(), se),
+            Column::new("cells".into(), cells),
+            Column::new("over_A_fitted".into(), rel),
+        ],
+    )?)
 }
 
 /// Whether `path` already holds `scene` (parsed, so formatting and comments do not count).
@@ -168,6 +197,9 @@ pub fn write(analysis: &Analysis, scene: &HopperScene, dir: &Path) -> Result<()>
             ],
         )?;
         both(&mut th, dir, "theory")?;
+    }
+    if !analysis.angular.is_empty() {
+        both(&mut angular_table(analysis)?, dir, "angular_profile")?;
     }
     let json = serde_json::to_string_pretty(&analysis.summary)?;
     std::fs::write(dir.join("fits.json"), json)

@@ -173,12 +173,17 @@ pub fn load_saved(dir: &Path) -> Result<(HopperScene, Analysis)> {
         .map(|p| read_counts(&p, &summary))
         .transpose()?
         .unwrap_or_default();
+    let angular = map
+        .as_ref()
+        .map(|m| super::angular_of_map(m, &scene, summary.r2_cm))
+        .unwrap_or_default();
     Ok((
         scene,
         Analysis {
             summary,
             profile,
             map,
+            angular,
             static_profile,
             theory,
             runs,

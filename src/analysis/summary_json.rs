@@ -26,6 +26,11 @@ pub(super) struct SummaryJson {
     a_fitted_se: Option<f64>,
     #[serde(rename = "A_r_squared")]
     a_r_squared: Option<f64>,
+    // Only where the analysis had a 2-D map (absent from older files, which keep their bytes).
+    #[serde(rename = "A_centre_line", skip_serializing_if = "Option::is_none")]
+    a_centre_line: Option<f64>,
+    #[serde(rename = "A_centre_line_se", skip_serializing_if = "Option::is_none")]
+    a_centre_line_se: Option<f64>,
     k_fitted: Option<f64>,
     k_se: Option<f64>,
     k_flat: Option<bool>,
@@ -59,6 +64,7 @@ pub(super) struct SummaryJson {
 impl From<Summary> for SummaryJson {
     fn from(s: Summary) -> Self {
         let (a_fitted, a_fitted_se) = Estimate::split(s.a_fitted);
+        let (a_centre_line, a_centre_line_se) = Estimate::split(s.a_centre_line);
         let (k_fitted, k_se) = Estimate::split(s.k_fitted);
         let (mdot_g_per_s, mdot_se) = Estimate::split(s.mdot_g_per_s);
         let (exit_stress_fraction, exit_stress_fraction_se) =
@@ -77,6 +83,8 @@ impl From<Summary> for SummaryJson {
             a_fitted,
             a_fitted_se,
             a_r_squared: s.a_r_squared,
+            a_centre_line,
+            a_centre_line_se,
             k_fitted,
             k_se,
             k_flat: s.k_flat,
@@ -119,6 +127,7 @@ impl From<SummaryJson> for Summary {
             run_windows: j.run_windows,
             a_fitted: Estimate::join(j.a_fitted, j.a_fitted_se),
             a_r_squared: j.a_r_squared,
+            a_centre_line: Estimate::join(j.a_centre_line, j.a_centre_line_se),
             k_fitted: Estimate::join(j.k_fitted, j.k_se),
             k_flat: j.k_flat,
             a_savage: j.a_savage,

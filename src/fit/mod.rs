@@ -1,4 +1,5 @@
-//! Fits of the continuum constants to coarse-grained data: A (Eq. 4), the stress ratio k, the
+//! Fits of the continuum constants to coarse-grained data: A (Eq. 4, and across the wedge:
+//! [`angular`]), the stress ratio k, the
 //! mu-I laws (Eqs. 26-28), the exit density (Eq. 10, Fig. 16), the exit-stress fraction
 //! (Fig. 7), the correlation for A (Eq. 29), and the discharge of a run ([`discharge`]: its
 //! steady window and mass flow rate, from the particle count against time).
@@ -8,6 +9,7 @@
 //! Linear fits use faer ([`linear`]); nonlinear ones argmin's Gauss-Newton with a
 //! More-Thuente line search, bounds by reparameterisation.
 
+pub mod angular;
 mod correlation;
 pub mod discharge;
 mod error;
