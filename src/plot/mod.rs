@@ -17,6 +17,7 @@ pub mod rheology;
 pub mod spec;
 pub mod style;
 pub mod sweep;
+pub mod wall_friction;
 pub mod work_precision;
 
 use std::path::PathBuf;
@@ -104,7 +105,8 @@ pub struct SystemData<'a> {
     pub analysis: &'a Analysis,
 }
 
-/// The figures of one analysed system (Figs. 3, 4, 5/6-style profiles, 7, 8, 9, 12, 13, 14),
+/// The figures of one analysed system (Figs. 3, 4, 5/6-style profiles, 7, 8, 9, 12, 13, 14,
+/// and the flow across the wedge),
 /// in order; the ones its data cannot support come back as [`Skipped`].
 pub fn system_figures(analysis: &Analysis, scene: &HopperScene) -> Vec<Made> {
     let one = [SystemData {
@@ -136,11 +138,12 @@ pub fn system_figures(analysis: &Analysis, scene: &HopperScene) -> Vec<Made> {
         profiles::fig12_savage_mu_i(analysis, scene),
         rheology::fig13_mu_i_variants(analysis, scene),
         profiles::fig14_mu_i_vs_data(&one),
+        wall_friction::fig_angular_profile(&one[0]),
     ]
 }
 
 /// The figures across systems (Figs. 3, 5-11, 14 from the sweeps among them; Figs. 15 and 16
-/// with the paper's Table II beside them; Fig. 9 (a, b) with the inclined-plane points of
+/// with the paper's Table II beside them; Fig. 17 when they have two wall frictions; Fig. 9 (a, b) with the inclined-plane points of
 /// `inclined`, one set per run, named), in order.
 pub fn study_figures(
     systems: &[SystemData],
@@ -150,6 +153,7 @@ pub fn study_figures(
     let mut out = sweep::sweep_figures(systems);
     out.push(correlation::fig15_velocity_constant(systems));
     out.push(correlation::fig16_mass_flow_rate(systems));
+    out.push(wall_friction::fig17_wall_friction(systems));
     // Beside the inclined plane, the hopper's base case(s) only (all of them when none is
     // the base case): a study's every system would bury the inclined-plane points.
     let scenes: Vec<&HopperScene> = systems.iter().map(|s| s.scene).collect();
