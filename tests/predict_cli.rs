@@ -45,3 +45,66 @@ fn correlation_tracks_table_two_fitted_a() {
         100.0 * worst.1
     );
 }
+
+fn hopper_fit(args: &[&str]) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_hopper-fit"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+/// The closed mu-I model with the paper's rheology and the built-in shift-law calibration:
+/// S2's prediction as docs/theory.md prints it, and every Table I system predicted (the hard
+/// cases among them: S10 with mu_p = 0, S19's stiff grains, S31's d0/d_p = 2.7).
+#[test]
+fn the_closed_model_predicts_every_system_with_the_built_in_calibration() {
+    let s2: serde_json::Value = serde_json::from_str(&hopper_fit(&[
+        "predict",
+        "--system",
+        "S2",
+        "--closure",
+        "shift_law",
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(s2["closure"], "shift_law");
+    assert_eq!(s2["rheology_source"], "paper");
+    let (a, mdot) = (
+        s2["A_predicted"].as_f64().unwrap(),
+        s2["mdot_g_per_s"].as_f64().unwrap(),
+    );
+    assert!(
+        (a - 107.40).abs() < 0.005 && (mdot - 71.96).abs() < 0.005,
+        "A {a}, mdot {mdot}"
+    );
+    let all: Vec<serde_json::Value> = serde_json::from_str(&hopper_fit(&[
+        "predict",
+        "--closure",
+        "shift_law",
+        "--all",
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(all.len(), 31);
+    for row in &all {
+        let a = row["A_predicted"].as_f64().unwrap();
+        let t2 = row["A_table2"].as_f64().unwrap();
+        assert!(a.is_finite() && (a / t2 - 1.0).abs() < 0.25, "{row}");
+        assert!(row["mdot_g_per_s"].as_f64().unwrap() > 0.0, "{row}");
+    }
+    // Without a hopper run the rheology does not see mu_p: S10 (mu_p = 0) is S2's prediction,
+    // 21.8 % above Table II's.
+    let s10 = all.iter().find(|r| r["system"] == "S10").unwrap();
+    assert_eq!(s10["A_predicted"], s2["A_predicted"]);
+}
+
+/// The built-in calibration is what `predict --calibrate` makes from the committed full-height
+/// study: regenerated when the study grows, never edited by hand.
+#[test]
+fn the_built_in_calibration_is_reproduced_from_the_full_height_study() {
+    let made = hopper_fit(&["predict", "--calibrate", "reference_data/native/full-ly5"]);
+    let committed = include_str!("../reference_data/native/full-ly5/shift_law_paper.json");
+    assert_eq!(made, committed);
+}

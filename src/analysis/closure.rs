@@ -3,7 +3,7 @@
 //! with each source of the rheology, beside Eq. 29 and Savage's Eq. 8.
 
 use anyhow::{Result, anyhow};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::study::{Study, SystemResult};
 use crate::fit::exit_closure::{
@@ -16,7 +16,7 @@ use crate::theory::rheology::{
 };
 
 /// Where the mu-I rheology of a prediction comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RheologySource {
     /// The hopper run's own fits of Eqs. 26-27 (`fits.json`): a consistency check, not a
@@ -43,6 +43,16 @@ impl RheologySource {
 /// The paper's solid-fraction law for the paper rheology (Eq. 27: phi0, c).
 pub const PAPER_SOLID_FRACTION: (f64, f64) = (0.60, 0.3);
 
+/// The paper's rheology: Eq. 28 with its inclined-plane constants and Eq. 27 with
+/// [`PAPER_SOLID_FRACTION`], the same for every system.
+pub fn paper_rheology() -> Result<(MuILaw, SolidFraction)> {
+    let (phi0, c) = PAPER_SOLID_FRACTION;
+    Ok((
+        MuILaw::Jop(JopFriction::paper()),
+        SolidFraction::new(phi0, c, PHI_MIN_DEFAULT)?,
+    ))
+}
+
 /// `system` as a closure case with the rheology of `source`.
 pub fn closure_case(system: &SystemResult, source: RheologySource) -> Result<ClosureCase> {
     let s = &system.analysis.summary;
@@ -67,13 +77,7 @@ pub fn closure_case(system: &SystemResult, source: RheologySource) -> Result<Clo
                 SolidFraction::new(phi0, c.max(0.0), PHI_MIN_DEFAULT.min(phi0))?,
             )
         }
-        RheologySource::Paper => {
-            let (phi0, c) = PAPER_SOLID_FRACTION;
-            (
-                MuILaw::Jop(JopFriction::paper()),
-                SolidFraction::new(phi0, c, PHI_MIN_DEFAULT)?,
-            )
-        }
+        RheologySource::Paper => paper_rheology()?,
     };
     Ok(ClosureCase {
         name: system.name.clone(),

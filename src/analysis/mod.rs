@@ -13,6 +13,7 @@ pub mod discover;
 mod estimate;
 mod main_job;
 pub mod output;
+pub mod prediction;
 pub mod run;
 mod run_analyzer;
 pub mod saved;

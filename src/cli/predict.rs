@@ -1,5 +1,8 @@
 //! `hopper-fit predict`: a system's discharge with no simulation: A from the correlation
-//! Eq. 29, mdot from Eq. 10, and the mu-I profiles (Eq. 18) with that A and a given rheology.
+//! Eq. 29, mdot from Eq. 10, and the mu-I profiles (Eq. 18) with that A and a given rheology;
+//! or (`--closure shift_law`) A from the mu-I model closed at the exit with the paper's
+//! rheology, mdot from Eq. 10 with the model's exit density; `--calibrate` fits the closure
+//! on a study, `--compare` measures every closure on one.
 
 use std::path::PathBuf;
 
@@ -8,11 +11,14 @@ use clap::Args;
 
 use super::SceneArgs;
 use super::theory::{MethodArg, MuIArgs, TheoryCommand, VariantArg};
-use crate::analysis::closure::compare_closures;
+use crate::analysis::closure::{RheologySource, compare_closures};
+use crate::analysis::prediction::{ShiftLawCalibration, calibrate_shift_law, predict};
 use crate::analysis::{AnalysisOptions, RunOptions, StudyOptions, analyse_studies};
+use crate::scene::catalogue;
 use crate::theory::correlation::{VelocityCorrelation, mass_flow_rate};
 use crate::theory::exit_closure::ClosureOptions;
 use crate::theory::rheology::PHI_MIN_DEFAULT;
+use crate::theory::table_two::table_two_row;
 
 /// Arguments of `predict`.
 #[derive(Debug, Args)]
@@ -48,12 +54,56 @@ pub struct PredictArgs {
     /// these study folders (as `table2 --runs` reads them), against their fitted A.
     #[arg(long, value_name = "DIR", num_args = 1..)]
     pub compare: Vec<PathBuf>,
+    /// Close the mu-I model at the exit (Eq. 18 with the paper's rheology, Eqs. 27-28)
+    /// instead of using Eq. 29: `shift_law` (zero stress at r1 - (c0 + c1 d_p + c2 r1),
+    /// constants from --calibration); mdot from Eq. 10 with the model's exit density.
+    #[arg(long, value_parser = ["shift_law"])]
+    pub closure: Option<String>,
+    /// Calibration of the closure (JSON of `predict --calibrate`); default: the built-in one,
+    /// fitted on the full-height study of the repository.
+    #[arg(long, value_name = "FILE", requires = "closure")]
+    pub calibration: Option<PathBuf>,
+    /// With --closure: every Table I system, beside Table II and, with --runs, the fitted A of
+    /// the study's runs.
+    #[arg(long, requires = "closure")]
+    pub all: bool,
+    /// With --closure --all: study folders whose fitted A the predictions are compared with.
+    #[arg(long, value_name = "DIR", num_args = 1.., requires = "all")]
+    pub runs: Vec<PathBuf>,
+    /// Fit the shift-law closure on the systems of these study folders with the paper's
+    /// rheology and print the calibration (JSON, for --calibration).
+    #[arg(long, value_name = "DIR", num_args = 1..)]
+    pub calibrate: Vec<PathBuf>,
+}
+
+fn load_study(dirs: &[PathBuf], progress: bool) -> Result<crate::analysis::Study> {
+    analyse_studies(
+        dirs,
+        &StudyOptions {
+            run: RunOptions {
+                analysis: AnalysisOptions::default(),
+                threads: 0,
+                progress: false,
+            },
+            progress,
+            fail_fast: false,
+        },
+    )
 }
 
 /// Runs `predict`.
 pub fn run(p: PredictArgs) -> Result<()> {
     if !p.compare.is_empty() {
         return compare(&p);
+    }
+    if !p.calibrate.is_empty() {
+        let study = load_study(&p.calibrate, false)?;
+        let cal = calibrate_shift_law(&study, RheologySource::Paper, &ClosureOptions::default())?;
+        println!("{}", serde_json::to_string_pretty(&cal)?);
+        return Ok(());
+    }
+    if p.closure.is_some() {
+        return closed(&p);
     }
     let scene = p.scene.resolve(None)?;
     let g = &scene.geometry;
@@ -97,18 +147,7 @@ pub fn run(p: PredictArgs) -> Result<()> {
 
 /// `predict --compare DIR...`: every closure against every analysed system's fitted A.
 fn compare(p: &PredictArgs) -> Result<()> {
-    let study = analyse_studies(
-        &p.compare,
-        &StudyOptions {
-            run: RunOptions {
-                analysis: AnalysisOptions::default(),
-                threads: 0,
-                progress: false,
-            },
-            progress: !p.json,
-            fail_fast: false,
-        },
-    )?;
+    let study = load_study(&p.compare, !p.json)?;
     let cmp = compare_closures(&study, &ClosureOptions::default())?;
     if p.json {
         println!("{}", serde_json::to_string_pretty(&cmp)?);
@@ -152,5 +191,101 @@ fn compare(p: &PredictArgs) -> Result<()> {
             c.failed
         );
     }
+    Ok(())
+}
+
+/// `predict --closure NAME`: one system's predicted A and mdot, or (`--all`) every Table I
+/// system's beside Table II and the runs of `--runs`.
+fn closed(p: &PredictArgs) -> Result<()> {
+    let cal = match &p.calibration {
+        Some(path) => ShiftLawCalibration::load(path)?,
+        None => ShiftLawCalibration::default_calibration()?,
+    };
+    let opts = ClosureOptions::default();
+    if !p.all {
+        let pr = predict(&p.scene.resolve(None)?, &cal, &opts)?;
+        if p.json {
+            println!("{}", serde_json::to_string_pretty(&pr)?);
+        } else {
+            println!(
+                "{}: closure {} (shift {:.4} cm, r_e = {:.4} cm), {} rheology: A = {:.3} cm^2/s, \
+                 rho_exit = {:.4} g/cm^3, mdot = {:.3} g/s (Eq. 29: A = {:.3})",
+                pr.system,
+                pr.closure,
+                pr.shift_cm,
+                pr.r_e_cm,
+                pr.rheology_source.name(),
+                pr.a_predicted,
+                pr.rho_exit,
+                pr.mdot_g_per_s,
+                pr.a_eq29
+            );
+        }
+        return Ok(());
+    }
+    let study = if p.runs.is_empty() {
+        None
+    } else {
+        Some(load_study(&p.runs, false)?)
+    };
+    let mut rows = Vec::new();
+    for row in catalogue()? {
+        let name = row.system.as_str();
+        let pr = predict(&row.scene(), &cal, &opts)?;
+        let paper = table_two_row(name)?;
+        let run_a = study.as_ref().and_then(|st| {
+            st.system(name)
+                .and_then(|s| s.analysis.summary.a_fitted)
+                .map(|e| e.value)
+        });
+        rows.push(serde_json::json!({
+            "system": name,
+            "A_predicted": pr.a_predicted,
+            "mdot_g_per_s": pr.mdot_g_per_s,
+            "rho_exit": pr.rho_exit,
+            "A_table2": paper.as_ref().map(|r| r.a_fitted),
+            "mdot_table2": paper.as_ref().map(|r| r.mdot),
+            "A_run": run_a,
+            "calibrated_on_it": cal.systems.iter().any(|s| s == name),
+        }));
+    }
+    if p.json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    let pct = |a: f64, b: Option<f64>| {
+        b.map_or("-".to_string(), |b| {
+            format!("{:+.1}", 100.0 * (a / b - 1.0))
+        })
+    };
+    println!(
+        "| system | A predicted | mdot predicted | A vs Table II (%) | mdot vs Table II (%) | A vs run (%) |"
+    );
+    println!("|---|---|---|---|---|---|");
+    for r in &rows {
+        let f = |k: &str| r[k].as_f64();
+        let (a, m) = (
+            f("A_predicted").unwrap_or(f64::NAN),
+            f("mdot_g_per_s").unwrap_or(f64::NAN),
+        );
+        println!(
+            "| {}{} | {a:.2} | {m:.2} | {} | {} | {} |",
+            r["system"].as_str().unwrap_or(""),
+            if r["calibrated_on_it"] == true {
+                "*"
+            } else {
+                ""
+            },
+            pct(a, f("A_table2")),
+            pct(m, f("mdot_table2")),
+            pct(a, f("A_run"))
+        );
+    }
+    println!(
+        "\n* in the calibration ({} systems; leave-one-out on them: max |error| {:.1} %, RMS {:.1} %)",
+        cal.systems.len(),
+        100.0 * cal.loo_max_abs_error,
+        100.0 * cal.loo_rms_error
+    );
     Ok(())
 }

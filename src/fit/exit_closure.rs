@@ -7,7 +7,7 @@
 //! - the exit-stress fraction of Fig. 7 as a linear law in d0/d_p and mu_p, fitted to the other
 //!   systems' measured fractions.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::FitError;
 use super::linear::least_squares;
@@ -211,6 +211,52 @@ pub fn leave_one_out_exit_radius(
         .collect())
 }
 
+/// The exit-shift law r_e = r1 - (c0 + c1 d_p + c2 r1) with its constants (cm, -, -).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ShiftLaw {
+    /// c0 (cm).
+    pub c0: f64,
+    /// c1, per d_p.
+    pub c1: f64,
+    /// c2, per r1.
+    pub c2: f64,
+}
+
+impl ShiftLaw {
+    /// The shift r1 - r_e (cm) for grains of diameter `d_p` at an exit of radius `r1` (cm).
+    pub fn shift(&self, d_p: f64, r1: f64) -> f64 {
+        self.c0 + self.c1 * d_p + self.c2 * r1
+    }
+}
+
+/// Each case's own shift r1 - r_e (cm), where its fitted A gives a zero-stress radius.
+fn own_shifts(cases: &[ClosureCase], opts: &ClosureOptions) -> Vec<Option<f64>> {
+    cases
+        .iter()
+        .map(|c| c.own_exit_radius(opts).ok().map(|r_e| c.model.r1 - r_e))
+        .collect()
+}
+
+/// The shift law fitted by least squares to every case's own shift (at least four): the
+/// calibration a prediction of a new system uses.
+pub fn fit_shift_law(cases: &[ClosureCase], opts: &ClosureOptions) -> Result<ShiftLaw, FitError> {
+    const WHAT: &str = "exit-shift law";
+    let shifts = own_shifts(cases, opts);
+    let with: Vec<usize> = (0..cases.len()).filter(|&i| shifts[i].is_some()).collect();
+    let c = fit_linear_law(WHAT, SHIFT_HINT, cases, &shifts, &with, shift_row)?;
+    Ok(ShiftLaw {
+        c0: c[0],
+        c1: c[1],
+        c2: c[2],
+    })
+}
+
+const SHIFT_HINT: &str = ": a system counts where its fitted A gives a zero-stress radius";
+
+fn shift_row(c: &ClosureCase) -> [f64; 3] {
+    [1.0, c.d_p, c.model.r1]
+}
+
 /// The effective exit as a linear law of the shift, r_e = r1 - (c0 + c1 d_p + c2 r1), a
 /// Beverloo-type empty annulus (the d_p term) that also grows with the exit (the r1 term),
 /// leave-one-out: the constants for system i are a least-squares fit to the other systems'
@@ -220,16 +266,13 @@ pub fn leave_one_out_shift_law(
     cases: &[ClosureCase],
     opts: &ClosureOptions,
 ) -> Result<Vec<LooPrediction>, FitError> {
-    let shifts: Vec<Option<f64>> = cases
-        .iter()
-        .map(|c| c.own_exit_radius(opts).ok().map(|r_e| c.model.r1 - r_e))
-        .collect();
+    let shifts = own_shifts(cases, opts);
     let predicted = leave_one_out_linear_law(
         "exit-shift law (leave-one-out)",
-        ": a system counts where its fitted A gives a zero-stress radius",
+        SHIFT_HINT,
         cases,
         &shifts,
-        |c| [1.0, c.d_p, c.model.r1],
+        shift_row,
     )?;
     Ok(cases
         .iter()
@@ -296,16 +339,38 @@ fn leave_one_out_linear_law(
     (0..cases.len())
         .map(|i| {
             let train: Vec<usize> = with.iter().copied().filter(|&j| j != i).collect();
-            let design: Vec<f64> = train.iter().flat_map(|&j| row(&cases[j])).collect();
-            let y: Vec<f64> = train
-                .iter()
-                .map(|&j| values[j].unwrap_or(f64::NAN))
-                .collect();
-            let fit = least_squares(what, &design, 3, &y, None)?;
+            let c = fit_linear_law(what, hint, cases, values, &train, &row)?;
             let x = row(&cases[i]);
-            Ok((0..3).map(|k| fit.param(k).0 * x[k]).sum())
+            Ok((0..3).map(|k| c[k] * x[k]).sum())
         })
         .collect()
+}
+
+/// The three constants of y = c . row(case) fitted by least squares to the `values` of the
+/// cases `train` (at least four: one more than the constants).
+fn fit_linear_law(
+    what: &'static str,
+    hint: &str,
+    cases: &[ClosureCase],
+    values: &[Option<f64>],
+    train: &[usize],
+    row: impl Fn(&ClosureCase) -> [f64; 3],
+) -> Result<[f64; 3], FitError> {
+    if train.len() < 4 {
+        return Err(FitError::TooFewPoints {
+            what,
+            need: 4,
+            got: train.len(),
+            hint: hint.into(),
+        });
+    }
+    let design: Vec<f64> = train.iter().flat_map(|&j| row(&cases[j])).collect();
+    let y: Vec<f64> = train
+        .iter()
+        .map(|&j| values[j].unwrap_or(f64::NAN))
+        .collect();
+    let fit = least_squares(what, &design, 3, &y, None)?;
+    Ok(std::array::from_fn(|k| fit.param(k).0))
 }
 
 /// Largest and root-mean-square |relative error| of the predictions that were made, and how

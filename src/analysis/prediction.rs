@@ -1,0 +1,156 @@
+//! A system's discharge predicted with no simulation of it: the mu-I model (Eq. 18) with the
+//! paper's rheology (Eqs. 27-28), closed at the exit by the shift law calibrated on a study
+//! (`fit::exit_closure::fit_shift_law`), then mdot from Eq. 10 with the density the model
+//! gives at the exit.
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use super::closure::{RheologySource, closure_case, paper_rheology};
+use super::study::Study;
+use crate::fit::exit_closure::{ShiftLaw, error_summary, fit_shift_law, leave_one_out_shift_law};
+use crate::scene::HopperScene;
+use crate::theory::correlation::mass_flow_rate;
+use crate::theory::exit_closure::{ClosureOptions, ExitCondition, close_at_exit};
+
+/// The calibration `predict --system` uses unless given another: the shift law fitted on the
+/// full-height study (`reference_data/native/full-ly5`) with the paper's rheology, made by
+/// `hopper-fit predict --calibrate reference_data/native/full-ly5`.
+pub const DEFAULT_CALIBRATION: &str =
+    include_str!("../../reference_data/native/full-ly5/shift_law_paper.json");
+
+/// The name of the default closure.
+pub const SHIFT_LAW: &str = "shift_law";
+
+/// The shift law's constants fitted on a study, with how well the law did there left out one
+/// system at a time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShiftLawCalibration {
+    /// The closure ([`SHIFT_LAW`]).
+    pub closure: String,
+    /// The rheology the shifts were measured with (a prediction needs `paper`).
+    pub rheology_source: RheologySource,
+    /// The constants.
+    pub law: ShiftLaw,
+    /// The systems it was fitted on.
+    pub systems: Vec<String>,
+    /// Largest |relative error| of A, leave-one-out, on those systems.
+    pub loo_max_abs_error: f64,
+    /// RMS relative error of A, leave-one-out.
+    pub loo_rms_error: f64,
+}
+
+impl ShiftLawCalibration {
+    /// The committed calibration ([`DEFAULT_CALIBRATION`]).
+    pub fn default_calibration() -> Result<Self> {
+        serde_json::from_str(DEFAULT_CALIBRATION).context("the built-in shift-law calibration")
+    }
+
+    /// A calibration file written by `predict --calibrate`.
+    pub fn load(path: &std::path::Path) -> Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let cal: Self = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a shift-law calibration", path.display()))?;
+        if cal.closure != SHIFT_LAW {
+            bail!(
+                "{}: closure `{}`, expected `{SHIFT_LAW}`",
+                path.display(),
+                cal.closure
+            );
+        }
+        Ok(cal)
+    }
+}
+
+/// Fits the shift law on every system of `study` with a fitted A, with the rheology of
+/// `source`, and measures it leave-one-out.
+pub fn calibrate_shift_law(
+    study: &Study,
+    source: RheologySource,
+    opts: &ClosureOptions,
+) -> Result<ShiftLawCalibration> {
+    let cases = study
+        .systems
+        .iter()
+        .filter(|s| s.analysis.summary.a_fitted.is_some())
+        .map(|s| closure_case(s, source))
+        .collect::<Result<Vec<_>>>()?;
+    let law = fit_shift_law(&cases, opts)?;
+    let (max, rms, _) = error_summary(&leave_one_out_shift_law(&cases, opts)?);
+    Ok(ShiftLawCalibration {
+        closure: SHIFT_LAW.to_string(),
+        rheology_source: source,
+        law,
+        systems: cases.into_iter().map(|c| c.name).collect(),
+        loo_max_abs_error: max,
+        loo_rms_error: rms,
+    })
+}
+
+/// A predicted discharge.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Prediction {
+    /// The scene.
+    pub system: String,
+    /// The closure.
+    pub closure: String,
+    /// Where the rheology came from.
+    pub rheology_source: RheologySource,
+    /// Predicted A (cm^2/s).
+    #[serde(rename = "A_predicted")]
+    pub a_predicted: f64,
+    /// mdot of Eq. 10 with the model's exit density (g/s).
+    pub mdot_g_per_s: f64,
+    /// The model's bulk density at r1 (g/cm^3).
+    pub rho_exit: f64,
+    /// The model's solid fraction at r1.
+    pub phi_exit: f64,
+    /// The shift r1 - r_e of the law (cm).
+    pub shift_cm: f64,
+    /// The effective exit radius r_e, where sigma_rr = 0 (cm).
+    pub r_e_cm: f64,
+    /// Eq. 29 with the paper's constants, for comparison (cm^2/s).
+    #[serde(rename = "A_eq29")]
+    pub a_eq29: f64,
+    /// Eq. 18 solves the root took.
+    pub solves: usize,
+}
+
+/// Predicts `scene`'s A and mdot from the paper's rheology and the calibrated shift law: no
+/// run of the scene is used. Refuses a calibration made with another rheology (its shifts
+/// belong to that rheology).
+pub fn predict(
+    scene: &HopperScene,
+    cal: &ShiftLawCalibration,
+    opts: &ClosureOptions,
+) -> Result<Prediction> {
+    if cal.rheology_source != RheologySource::Paper {
+        bail!(
+            "the calibration was made with the `{}` rheology; a prediction without a run needs \
+             one made with `paper` (hopper-fit predict --calibrate DIR)",
+            cal.rheology_source.name()
+        );
+    }
+    let (law, solid_fraction) = paper_rheology()?;
+    let g = &scene.geometry;
+    let model = scene.mu_i_model(law, solid_fraction, 0.0, g.r2)?;
+    let shift = cal.law.shift(scene.particles.d_p, g.r1());
+    let r_e = g.r1() - shift;
+    let flow = close_at_exit(&model, ExitCondition::ZeroStressAt { r_e }, opts)
+        .with_context(|| format!("{}: closure {SHIFT_LAW} (r_e = {r_e:.4} cm)", scene.name))?;
+    let a = flow.velocity_constant;
+    Ok(Prediction {
+        system: scene.name.clone(),
+        closure: SHIFT_LAW.to_string(),
+        rheology_source: RheologySource::Paper,
+        a_predicted: a,
+        mdot_g_per_s: mass_flow_rate(flow.rho_exit, a, g.theta_w(), g.l_y),
+        rho_exit: flow.rho_exit,
+        phi_exit: flow.phi_exit,
+        shift_cm: shift,
+        r_e_cm: r_e,
+        a_eq29: scene.correlation_velocity_constant(),
+        solves: flow.solves,
+    })
+}
