@@ -29,7 +29,8 @@ use crate::cg::{
 };
 use crate::fit::angular::{AngularProfile, angular_profiles, fit_centre_line};
 use crate::fit::{
-    CentralRegion, I_MIN, exit_stress_fraction, fit_stress_ratio, fit_velocity_constant,
+    CentralRegion, FitError, I_MIN, VelocityFit, exit_stress_fraction, fit_stress_ratio,
+    fit_velocity_constant,
 };
 use crate::scene::HopperScene;
 use crate::theory::mu_i::OdeOptions;
@@ -363,20 +364,10 @@ pub fn analyse(runs: Vec<RunResult>, scene: &HopperScene) -> Result<Analysis> {
         s.r2_measured_cm = free_surface(&raw.mean.r, &raw.mean.phi);
         s.r2_cm = r2;
         let region = CentralRegion::between_boundary_layers(r1, r2, d_p);
-        let shear = match fit_velocity_constant(&raw.mean.r, &raw.mean.v_r, region) {
-            Ok(fit) => {
-                let per_run: Vec<f64> = flow
-                    .fields
-                    .iter()
-                    .filter_map(|f| fit_velocity_constant(&f.r, &f.v_r, region).ok())
-                    .map(|f| f.a)
-                    .collect();
-                let se = if per_run.len() > 1 {
-                    mean_se(&per_run).1
-                } else {
-                    fit.a_se
-                };
-                s.a_fitted = Some(Estimate::new(fit.a, se));
+        let annular = |f: &CgFields| fit_velocity_constant(&f.r, &f.v_r, region);
+        let shear = match velocity_estimate(&raw.mean, &flow.fields, annular) {
+            Ok((fit, a)) => {
+                s.a_fitted = Some(a);
                 s.a_r_squared = Some(fit.r_squared);
                 ShearRate::FromA(fit.a)
             }
@@ -445,6 +436,29 @@ const NO_CONTACT_STRESS: &str = "k, the exit stress, the mu(I) fits (Eqs. 26-27)
     comparisons: not made, the inputs carry no contact stress (no `dump local` contacts, no \
     per-atom stress columns), and the streaming part alone describes another flow";
 
+/// A fit of Eq. 4 (`fit`) to the run-averaged fields `mean`, with its estimate: the value of
+/// that fit and, with two or more runs, the spread of the per-run fits / sqrt(runs) as its
+/// error, else the fit's own.
+fn velocity_estimate(
+    mean: &CgFields,
+    per_run: &[CgFields],
+    fit: impl Fn(&CgFields) -> Result<VelocityFit, FitError>,
+) -> Result<(VelocityFit, Estimate), FitError> {
+    let on_mean = fit(mean)?;
+    let runs: Vec<f64> = per_run
+        .iter()
+        .filter_map(|f| fit(f).ok())
+        .map(|f| f.a)
+        .collect();
+    let se = if runs.len() > 1 {
+        mean_se(&runs).1
+    } else {
+        on_mean.a_se
+    };
+    let a = Estimate::new(on_mean.a, se);
+    Ok((on_mean, a))
+}
+
 /// Radii of the angular profiles, as fractions of the fill r1..r2.
 const ANGULAR_RADII: [f64; 3] = [0.25, 0.5, 0.75];
 /// Theta bins across the wedge of the angular profiles (odd: one on the centre line).
@@ -463,20 +477,8 @@ fn flow_across_the_wedge(
 ) -> Vec<AngularProfile> {
     let theta_w = scene.geometry.theta_w();
     let centre = |f: &CgFields| fit_centre_line(&f.r, &f.theta, &f.v_r, region, theta_w / 6.0);
-    match centre(&m.mean) {
-        Ok(fit) => {
-            let fits: Vec<f64> = per_run
-                .iter()
-                .filter_map(|f| centre(f).ok())
-                .map(|f| f.a)
-                .collect();
-            let se = if fits.len() > 1 {
-                mean_se(&fits).1
-            } else {
-                fit.a_se
-            };
-            s.a_centre_line = Some(Estimate::new(fit.a, se));
-        }
+    match velocity_estimate(&m.mean, per_run, centre) {
+        Ok((_, a)) => s.a_centre_line = Some(a),
         Err(e) => s.warnings.push(format!("centre-line A: {e}")),
     }
     angular_of_map(m, scene, r2)
