@@ -56,7 +56,7 @@ fn hopper_fit(args: &[&str]) -> String {
 }
 
 /// The closed mu-I model with the paper's rheology and the built-in shift-law calibration:
-/// S2's prediction as docs/theory.md prints it, and every Table I system predicted (the hard
+/// S2's prediction as docs/theory.md prints it (107.39 cm^2/s, 71.96 g/s), and every Table I system predicted (the hard
 /// cases among them: S10 with mu_p = 0, S19's stiff grains, S31's d0/d_p = 2.7).
 #[test]
 fn the_closed_model_predicts_every_system_with_the_built_in_calibration() {
@@ -76,7 +76,7 @@ fn the_closed_model_predicts_every_system_with_the_built_in_calibration() {
         s2["mdot_g_per_s"].as_f64().unwrap(),
     );
     assert!(
-        (a - 107.40).abs() < 0.005 && (mdot - 71.96).abs() < 0.005,
+        (a - 107.39).abs() < 0.005 && (mdot - 71.96).abs() < 0.005,
         "A {a}, mdot {mdot}"
     );
     let all: Vec<serde_json::Value> = serde_json::from_str(&hopper_fit(&[
@@ -107,4 +107,23 @@ fn the_built_in_calibration_is_reproduced_from_the_full_height_study() {
     let made = hopper_fit(&["predict", "--calibrate", "reference_data/native/full-ly5"]);
     let committed = include_str!("../reference_data/native/full-ly5/shift_law_paper.json");
     assert_eq!(made, committed);
+}
+
+/// docs/theory.md prints `predict --closure shift_law --all --runs` of the full-height study as
+/// it is.
+#[test]
+fn the_docs_print_the_prediction_table_as_the_command_gives_it() {
+    let table = hopper_fit(&[
+        "predict",
+        "--closure",
+        "shift_law",
+        "--all",
+        "--runs",
+        "reference_data/native/full-ly5",
+    ]);
+    let docs = include_str!("../docs/theory.md");
+    assert!(
+        docs.contains(table.trim()),
+        "docs/theory.md: the table is stale:\n{table}"
+    );
 }
