@@ -18,7 +18,7 @@ const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/reference_data/lam
 const THEORY_BENCH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/results/theory.json");
 
 /// The figures of one system, as `plot::system_figures` makes them from the reference run.
-const SYSTEM_FIGURES: [&str; 9] = [
+const SYSTEM_FIGURES: [&str; 10] = [
     "fig03_dndt",
     "fig04_maps",
     "fig05_profiles",
@@ -28,6 +28,7 @@ const SYSTEM_FIGURES: [&str; 9] = [
     "fig12_savage_mu_i",
     "fig13_mu_i_variants",
     "fig14_mu_i_vs_data",
+    "fig_angular_profile",
 ];
 
 /// Runs `cmd`, asserts that it succeeded (printing its output otherwise) and returns stdout.
@@ -85,6 +86,7 @@ fn plot_writes_every_supported_figure_of_the_reference_run() {
     for stem in [
         "fig05_geometry_sweeps",
         "fig11_rheology_vs_mu_p",
+        "fig17_wall_friction",
         "work_precision_dem",
     ] {
         assert!(
@@ -281,4 +283,32 @@ fn the_committed_native_study_makes_every_sweep_figure() {
         .filter(|e| e.as_ref().unwrap().path().is_dir())
         .count();
     assert_eq!(dirs, 0);
+}
+
+/// Fig. 17 from the committed wall-friction study (S1-S5 at ci scale, smooth and mu_w = 0.5
+/// side walls, saved analyses without their 2-D maps: the angular profiles are read back from
+/// `angular_profile.csv`).
+#[test]
+fn plot_draws_fig17_from_the_committed_wall_friction_study() {
+    let out = tempfile::tempdir().unwrap();
+    let study = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/reference_data/native/wall-friction-ci"
+    );
+    let stdout = run_ok(
+        Command::new(BIN)
+            .args([
+                "plot",
+                "--runs",
+                study,
+                "--per-system",
+                "S2-mu_w0.5",
+                "--out",
+            ])
+            .arg(out.path())
+            .args(["--format", "png,svg", "--quiet"]),
+    );
+    check_figure(out.path(), "fig17_wall_friction");
+    check_figure(&out.path().join("S2-mu_w0.5"), "fig_angular_profile");
+    assert!(!stdout.contains("fig17_wall_friction skipped"), "{stdout}");
 }

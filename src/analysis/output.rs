@@ -59,10 +59,11 @@ fn both(df: &mut DataFrame, dir: &Path, stem: &str) -> Result<()> {
 /// -r v_r over the fitted A (1 for the radial flow of Eq. 4).
 fn angular_table(analysis: &Analysis) -> Result<DataFrame> {
     let a = analysis.summary.a_fitted.map_or(f64::NAN, |e| e.value);
-    let (mut r, mut theta, mut local, mut se, mut cells, mut rel) =
-        (vec![], vec![], vec![], vec![], vec![], vec![]);
+    let (mut r, mut half, mut theta, mut local, mut se, mut cells, mut rel) =
+        (vec![], vec![], vec![], vec![], vec![], vec![], vec![]);
     for p in &analysis.angular {
         r.extend(std::iter::repeat_n(p.r, p.theta.len()));
+        half.extend(std::iter::repeat_n(p.half_width, p.theta.len()));
         theta.extend(p.theta.iter().map(|t| t.to_degrees()));
         local.extend_from_slice(&p.a_local);
         se.extend_from_slice(&p.a_local_se);
@@ -73,6 +74,7 @@ fn angular_table(analysis: &Analysis) -> Result<DataFrame> {
         r.len(),
         vec![
             Column::new("r_cm".into(), r),
+            Column::new("half_width_cm".into(), half),
             Column::new("theta_deg".into(), theta),
             Column::new("minus_r_v_r_cm2_per_s".into(), local),
             Column::new("minus_r_v_r_se".into(), se),

@@ -14,6 +14,7 @@ use anyhow::{Context, Result, bail};
 
 use super::{Analysis, RunResult, Summary, TheoryRow};
 use crate::cg::{CgFields, ErrorSource, RunAverage};
+use crate::fit::angular::AngularProfile;
 use crate::fit::discharge::{CountSeries, MassFlowRate, SteadyWindow};
 use crate::io::table::{f64_column, read_table, str_column};
 use crate::scene::HopperScene;
@@ -92,6 +93,42 @@ fn read_theory(path: &Path) -> Result<Vec<TheoryRow>> {
             savage_sigma_rr: sav[i],
         })
         .collect())
+}
+
+/// `angular_profile.csv` back into its profiles, one per radius in the order written.
+fn read_angular(path: &Path) -> Result<Vec<AngularProfile>> {
+    const EXPECTED: &str = "the angular profile table of `hopper-fit --dumps --out`";
+    let df = read_table(path)?;
+    let cols = [
+        "r_cm",
+        "half_width_cm",
+        "theta_deg",
+        "minus_r_v_r_cm2_per_s",
+        "minus_r_v_r_se",
+        "cells",
+    ]
+    .map(|c| f64_column(&df, c, path, EXPECTED));
+    let [r, half, theta, local, se, cells] = cols;
+    let (r, half, theta, local, se, cells) = (r?, half?, theta?, local?, se?, cells?);
+    let mut out: Vec<AngularProfile> = Vec::new();
+    for i in 0..r.len() {
+        if out.last().is_none_or(|p| p.r != r[i]) {
+            out.push(AngularProfile {
+                r: r[i],
+                half_width: half[i],
+                theta: vec![],
+                a_local: vec![],
+                a_local_se: vec![],
+                cells: vec![],
+            });
+        }
+        let p = out.last_mut().expect("pushed above");
+        p.theta.push(theta[i].to_radians());
+        p.a_local.push(local[i]);
+        p.a_local_se.push(se[i]);
+        p.cells.push(cells[i] as usize);
+    }
+    Ok(out)
 }
 
 /// `count.csv` back into one [`RunResult`] per run (count series, source and stress source;
@@ -173,10 +210,12 @@ pub fn load_saved(dir: &Path) -> Result<(HopperScene, Analysis)> {
         .map(|p| read_counts(&p, &summary))
         .transpose()?
         .unwrap_or_default();
-    let angular = map
-        .as_ref()
-        .map(|m| super::angular_of_map(m, &scene, summary.r2_cm))
-        .unwrap_or_default();
+    // From the map when it was kept, else from the profiles written beside it.
+    let angular = match (&map, table_path(dir, "angular_profile")) {
+        (Some(m), _) => super::angular_of_map(m, &scene, summary.r2_cm),
+        (None, Some(p)) => read_angular(&p)?,
+        (None, None) => Vec::new(),
+    };
     Ok((
         scene,
         Analysis {
