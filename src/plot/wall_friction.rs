@@ -99,7 +99,8 @@ pub fn fig_angular_profile(data: &SystemData) -> Made {
         Axis::linear("θ (deg)"),
         Axis::linear("-r v_r / A (-)"),
     )
-    .legend_at(LegendAt::LowerRight);
+    // Frictional walls slow the grains beside them: the upper corners stay clear.
+    .legend_at(LegendAt::UpperRight);
     for (i, p) in data.analysis.angular.iter().enumerate() {
         let theta: Vec<f64> = p.theta.iter().map(|t| t.to_degrees()).collect();
         let se: Vec<f64> = p.a_local_se.iter().map(|e| e / a.value).collect();
