@@ -12,9 +12,11 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::table_two::TableTwoFromRuns;
+use crate::analysis::prediction::{ShiftLawCalibration, predict};
 use crate::analysis::{Estimate, Study, Summary};
 use crate::io::table::markdown;
 use crate::plot::work_precision::SettingPoint;
+use crate::theory::exit_closure::ClosureOptions;
 
 /// One figure drawn for the report, with paths relative to the report's folder.
 #[derive(Debug, Clone, PartialEq)]
@@ -85,6 +87,49 @@ pub struct ReportPage<'a> {
     pub settings: SettingsTable,
     /// The theory-solver table.
     pub theory: TheoryTable,
+}
+
+/// The closed mu-I model's prediction for every system of `study` (its scene, the paper's
+/// rheology, the built-in shift-law calibration: no run used) beside the runs' A and mdot.
+pub fn prediction_table(study: &Study) -> String {
+    let Ok(cal) = ShiftLawCalibration::default_calibration() else {
+        return "The built-in calibration could not be read.\n".into();
+    };
+    let opts = ClosureOptions::default();
+    let pct = |x: f64, y: Option<Estimate>| {
+        y.map_or("-".to_string(), |y| {
+            format!("{:+.1} %", 100.0 * (x / y.value - 1.0))
+        })
+    };
+    let cells: Vec<Vec<String>> = study
+        .systems
+        .iter()
+        .map(|sys| {
+            let s = &sys.analysis.summary;
+            match predict(&sys.scene, &cal, &opts) {
+                Ok(p) => vec![
+                    sys.name.clone(),
+                    format!("{:.2}", p.a_predicted),
+                    pct(p.a_predicted, s.a_fitted),
+                    format!("{:.2}", p.mdot_g_per_s),
+                    pct(p.mdot_g_per_s, s.mdot_g_per_s),
+                    format!("{:.2}", p.a_eq29),
+                ],
+                Err(e) => vec![sys.name.clone(), format!("not predicted: {e:#}")],
+            }
+        })
+        .collect();
+    markdown(
+        &[
+            "system",
+            "A predicted (cm^2/s)",
+            "vs run",
+            "mdot predicted (g/s)",
+            "vs run",
+            "A Eq. 29",
+        ],
+        &cells,
+    )
 }
 
 /// `v +- se` with `prec` decimals, `v` alone without a (finite) se, `-` without a value.
@@ -258,6 +303,13 @@ impl ReportPage<'_> {
              and static-bed windows.\n\n",
         );
         s.push_str(&summary_table(&systems));
+        s.push_str(
+            "\n## A predicted without a run\n\nThe mu-I model (Eq. 18) with the paper's rheology \
+             (Eqs. 27-28), closed at the exit by the shift law of the built-in calibration \
+             (`hopper-fit predict --closure shift_law`), against each run's fitted A and mdot; \
+             mdot from Eq. 10 with the model's exit density; Eq. 29 beside it.\n\n",
+        );
+        s.push_str(&prediction_table(self.study));
         for (name, sum) in &systems {
             for e in &sum.errors {
                 let _ = writeln!(s, "\n{name}: not fitted: {e}");
