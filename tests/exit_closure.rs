@@ -68,4 +68,12 @@ fn the_documented_closure_errors_of_the_full_height_study() {
         .map(|r| r.name.as_str())
         .collect();
     assert_eq!(outside, ["S10"]);
+
+    // The parity figure of the same comparison: five closures and the Eq. 29 / Savage panel.
+    let fig = hopper_fit::plot::closure::fig_closure_parity(&cmp).unwrap();
+    assert_eq!(fig.panels.len(), 6);
+    let dir = tempfile::tempdir().unwrap();
+    let files =
+        hopper_fit::plot::render(&fig, dir.path(), &[hopper_fit::plot::Format::Png]).unwrap();
+    assert_eq!(files.len(), 1);
 }

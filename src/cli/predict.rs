@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 
 use super::SceneArgs;
@@ -14,6 +14,8 @@ use super::theory::{MethodArg, MuIArgs, TheoryCommand, VariantArg};
 use crate::analysis::closure::{RheologySource, compare_closures};
 use crate::analysis::prediction::{ShiftLawCalibration, calibrate_shift_law, predict};
 use crate::analysis::{AnalysisOptions, RunOptions, StudyOptions, analyse_studies};
+use crate::plot::closure::fig_closure_parity;
+use crate::plot::{Format, draw_all};
 use crate::scene::catalogue;
 use crate::theory::correlation::{VelocityCorrelation, mass_flow_rate};
 use crate::theory::exit_closure::ClosureOptions;
@@ -54,6 +56,10 @@ pub struct PredictArgs {
     /// these study folders (as `table2 --runs` reads them), against their fitted A.
     #[arg(long, value_name = "DIR", num_args = 1..)]
     pub compare: Vec<PathBuf>,
+    /// With --compare: also draw the parity figure (`fig_closure_parity`, PNG and SVG) into
+    /// this folder.
+    #[arg(long, value_name = "DIR", requires = "compare")]
+    pub figure: Option<PathBuf>,
     /// Close the mu-I model at the exit (Eq. 18 with the paper's rheology, Eqs. 27-28)
     /// instead of using Eq. 29: `shift_law` (zero stress at r1 - (c0 + c1 d_p + c2 r1),
     /// constants from --calibration); mdot from Eq. 10 with the model's exit density.
@@ -149,6 +155,24 @@ pub fn run(p: PredictArgs) -> Result<()> {
 fn compare(p: &PredictArgs) -> Result<()> {
     let study = load_study(&p.compare, !p.json)?;
     let cmp = compare_closures(&study, &ClosureOptions::default())?;
+    if let Some(dir) = &p.figure {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let formats = [Format::Png, Format::Svg];
+        let (drawn, skipped) = draw_all(vec![fig_closure_parity(&cmp)], dir, &formats)?;
+        for d in drawn {
+            eprintln!(
+                "{}",
+                d.files
+                    .iter()
+                    .map(|f| f.display().to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        for s in skipped {
+            eprintln!("{s}");
+        }
+    }
     if p.json {
         println!("{}", serde_json::to_string_pretty(&cmp)?);
         return Ok(());
