@@ -135,13 +135,8 @@ pub fn close_at_exit(
         scan.push((a, f(a)?));
     }
     scan.push((a_hi, f_hi));
-    let changes: Vec<[f64; 2]> = scan
-        .windows(2)
-        .filter(|w| (w[0].1 > 0.0) != (w[1].1 > 0.0))
-        .map(|w| [w[0].0, w[1].0])
-        .collect();
-    if changes.len() != 1 {
-        return Err(closure_error(
+    let bracket = single_sign_change(&scan).map_err(|changes| {
+        closure_error(
             condition,
             format!(
                 "met at {} values of A (sign changes in {:?} cm^2/s); scanned {}",
@@ -149,9 +144,8 @@ pub fn close_at_exit(
                 changes,
                 format_tried(&scan)
             ),
-        ));
-    }
-    let bracket = changes[0];
+        )
+    })?;
     let a = if scan.iter().any(|&(a, v)| v == 0.0 && a == bracket[1]) {
         bracket[1]
     } else {
@@ -192,6 +186,21 @@ pub fn close_at_exit(
         phi_exit,
         rho_exit: model.rho_p * phi_exit,
     })
+}
+
+/// The one interval [A_i, A_i+1] of `scan` ((A, condition) pairs in increasing A) over which
+/// the condition changes sign; `Err` with every such interval when there are none or several
+/// (a condition met at two values of A has no single answer).
+fn single_sign_change(scan: &[(f64, f64)]) -> Result<[f64; 2], Vec<[f64; 2]>> {
+    let changes: Vec<[f64; 2]> = scan
+        .windows(2)
+        .filter(|w| (w[0].1 > 0.0) != (w[1].1 > 0.0))
+        .map(|w| [w[0].0, w[1].0])
+        .collect();
+    match changes.as_slice() {
+        [one] => Ok(*one),
+        _ => Err(changes),
+    }
 }
 
 /// The radius (cm) where `model`'s sigma_rr, integrated from the free surface with its own
@@ -427,6 +436,25 @@ pub(crate) mod tests {
         let hi = close_at_exit(&m, ExitCondition::ExitFraction { fraction: 0.1 }, &o).unwrap();
         assert!(lo.velocity_constant < hi.velocity_constant);
         assert!(lo.residual.abs() < 1e-8 && hi.residual.abs() < 1e-8);
+    }
+
+    #[test]
+    fn a_condition_met_at_two_values_of_a_is_refused_with_both_brackets() {
+        // (A - 45)(A - 125): positive at rest, negative between the roots, positive above.
+        let scan: Vec<(f64, f64)> = (0..=24)
+            .map(|i| {
+                let a = 10.0 * i as f64;
+                (a, (a - 45.0) * (a - 125.0))
+            })
+            .collect();
+        assert_eq!(
+            single_sign_change(&scan),
+            Err(vec![[40.0, 50.0], [120.0, 130.0]])
+        );
+        let one: Vec<(f64, f64)> = scan.iter().map(|&(a, _)| (a, 45.0 - a)).collect();
+        assert_eq!(single_sign_change(&one), Ok([40.0, 50.0]));
+        let none: Vec<(f64, f64)> = scan.iter().map(|&(a, _)| (a, 1.0 + a)).collect();
+        assert_eq!(single_sign_change(&none), Err(vec![]));
     }
 
     #[test]
