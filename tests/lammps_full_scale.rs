@@ -57,7 +57,15 @@ fn lammps_at_table_one_settings_agrees_with_native_and_table_two() {
         }
     }
     let (pl, pn) = (lmp.profile.as_ref().unwrap(), nat.profile.as_ref().unwrap());
-    assert_eq!(pl.mean.r, pn.mean.r, "the two analyses binned differently");
+    // The same bins; a centre averaged over seeds may differ from one run's in the last bit.
+    let binned_alike = pl.mean.r.len() == pn.mean.r.len()
+        && pl
+            .mean
+            .r
+            .iter()
+            .zip(&pn.mean.r)
+            .all(|(a, b)| (a - b).abs() <= 1e-12 * a.abs());
+    assert!(binned_alike, "the two analyses binned differently");
     let region = CentralRegion::between_boundary_layers(
         scene.geometry.r1(),
         l.r2_cm.min(n.r2_cm),

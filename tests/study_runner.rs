@@ -1,5 +1,5 @@
 //! `hopper-fit study DIR --engine native|lammps` end to end on a tiny study of three systems
-//! (S1, S2, S10) times two seeds, as `hopper-fit deck --all` writes it: every job run and
+//! (S2, S3, S10) times two seeds, as `hopper-fit deck --all` writes it: every job run and
 //! analysed into its folder, a study interrupted and resumed (finished jobs skipped, the
 //! unfinished one restarted from a clean folder), a failing job named with its log, and
 //! `table2 --runs` on the study reading the jobs' analyses, which give the same rows as the
@@ -12,7 +12,10 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const SYSTEMS: [&str; 3] = ["S1", "S2", "S10"];
+/// Three systems of different grains' friction and orifice. Not S1: at tiny scale its
+/// d0 = 0.6 cm lets too few grains out for the steady-window rule (300 grains per local-slope
+/// span), and whether a window is found turns on the seed's trajectory.
+const SYSTEMS: [&str; 3] = ["S2", "S3", "S10"];
 const SEEDS: u64 = 2;
 
 fn hopper_fit(args: &[&str]) -> Output {
@@ -156,14 +159,14 @@ fn native_study_runs_resumes_and_reports_a_failed_job() {
         .spawn()
         .unwrap();
     let t0 = Instant::now();
-    while !dir.join("S1/1/done.json").is_file() {
+    while !dir.join("S2/1/done.json").is_file() {
         assert!(
             t0.elapsed() < Duration::from_secs(300),
-            "S1/1 never finished"
+            "S2/1 never finished"
         );
         assert!(
             child.try_wait().unwrap().is_none(),
-            "the study ended before S1/1 was done"
+            "the study ended before S2/1 was done"
         );
         std::thread::sleep(Duration::from_millis(100));
     }
@@ -171,10 +174,10 @@ fn native_study_runs_resumes_and_reports_a_failed_job() {
     std::thread::sleep(Duration::from_millis(1500));
     child.kill().unwrap();
     child.wait().unwrap();
-    let first = std::fs::read_to_string(dir.join("S1/1/done.json")).unwrap();
-    assert!(!dir.join("S1/2/done.json").is_file());
+    let first = std::fs::read_to_string(dir.join("S2/1/done.json")).unwrap();
+    assert!(!dir.join("S2/2/done.json").is_file());
     assert!(
-        dir.join("S1/2/count.txt").is_file(),
+        dir.join("S2/2/count.txt").is_file(),
         "the killed job had started writing"
     );
 
@@ -184,7 +187,7 @@ fn native_study_runs_resumes_and_reports_a_failed_job() {
         "{out}"
     );
     assert_eq!(
-        std::fs::read_to_string(dir.join("S1/1/done.json")).unwrap(),
+        std::fs::read_to_string(dir.join("S2/1/done.json")).unwrap(),
         first
     );
     check_finished(&dir, "native");

@@ -27,7 +27,14 @@ impl ChuteParams {
              # CGS units (cm, g, s, dyn). Regenerate rather than edit."
         );
         let mut var = |name: &str, value: String, what: &str| {
-            let _ = writeln!(s, "variable        {name:<16} equal {value:<24} # {what}");
+            // A quoted value is text (the side-wall model that contact.in reads), which an
+            // equal-style variable cannot hold.
+            let style = if value.starts_with('"') {
+                "string"
+            } else {
+                "equal"
+            };
+            let _ = writeln!(s, "variable        {name:<16} {style} {value:<24} # {what}");
         };
         let f = |x: f64| format!("{x:.10e}");
         let i = |n: u64| n.to_string();
