@@ -126,6 +126,22 @@ mod tests {
         assert_eq!(back, s);
     }
 
+    /// Regression: the chute's params.in wrote the side-wall model, text, as an equal-style
+    /// variable, which LAMMPS refuses ("Invalid thermo keyword 'hooke'").
+    #[test]
+    fn text_variables_are_string_style_in_both_decks() {
+        let s = system("S2").unwrap().at_scale(Scale::Tiny);
+        let wedge = WedgeParams::from_scene(&s).unwrap().render(&s.name);
+        let c = ChuteScene::paper(22.0, 0.1);
+        let chute = ChuteParams::from_scene(&c).unwrap().render(&c.name);
+        for params in [wedge, chute] {
+            for line in params.lines().filter(|l| l.contains('"')) {
+                assert_eq!(line.split_whitespace().nth(2), Some("string"), "{line}");
+            }
+            assert!(params.contains("variable        wall_side_model  string \"hooke "));
+        }
+    }
+
     #[test]
     fn every_variable_the_decks_use_is_rendered() {
         let s = system("S2").unwrap().at_scale(Scale::Tiny);
