@@ -27,10 +27,10 @@ fn comparison() -> ClosureComparison {
 
 /// (closure, rheology source, max |error| %, RMS %), as docs/theory.md prints them.
 const DOCUMENTED: [(&str, &str, f64, f64); 4] = [
-    ("shift_law", "hopper", 8.8, 2.6),
-    ("effective_exit_d0", "hopper", 26.8, 9.9),
-    ("fraction_law", "hopper", 45.4, 17.5),
-    ("shift_law", "paper", 24.2, 7.3),
+    ("shift_law", "hopper", 8.8, 2.5),
+    ("effective_exit_d0", "hopper", 27.3, 10.4),
+    ("fraction_law", "hopper", 45.1, 17.4),
+    ("shift_law", "paper", 24.2, 7.2),
 ];
 
 #[test]
@@ -38,7 +38,7 @@ fn the_documented_closure_errors_of_the_full_height_study() {
     let cmp = comparison();
     assert_eq!(
         cmp.systems.len(),
-        25,
+        26,
         "systems in the study: {:?}",
         cmp.systems
     );

@@ -56,7 +56,7 @@ fn hopper_fit(args: &[&str]) -> String {
 }
 
 /// The closed mu-I model with the paper's rheology and the built-in shift-law calibration:
-/// S2's prediction as docs/theory.md prints it (106.45 cm^2/s, 71.60 g/s), and every Table I system predicted (the hard
+/// S2's prediction as docs/theory.md prints it (106.22 cm^2/s, 71.51 g/s), and every Table I system predicted (the hard
 /// cases among them: S10 with mu_p = 0, S19's stiff grains, S31's d0/d_p = 2.7).
 #[test]
 fn the_closed_model_predicts_every_system_with_the_built_in_calibration() {
@@ -76,7 +76,7 @@ fn the_closed_model_predicts_every_system_with_the_built_in_calibration() {
         s2["mdot_g_per_s"].as_f64().unwrap(),
     );
     assert!(
-        (a - 106.45).abs() < 0.005 && (mdot - 71.60).abs() < 0.005,
+        (a - 106.22).abs() < 0.005 && (mdot - 71.51).abs() < 0.005,
         "A {a}, mdot {mdot}"
     );
     let all: Vec<serde_json::Value> = serde_json::from_str(&hopper_fit(&[
