@@ -9,9 +9,10 @@ use serde::{Deserialize, Serialize};
 use super::closure::{RheologySource, closure_case, paper_rheology};
 use super::study::Study;
 use crate::fit::exit_closure::{ShiftLaw, error_summary, fit_shift_law, leave_one_out_shift_law};
-use crate::scene::HopperScene;
+use crate::scene::{HopperScene, catalogue};
 use crate::theory::correlation::mass_flow_rate;
 use crate::theory::exit_closure::{ClosureOptions, ExitCondition, close_at_exit};
+use crate::theory::table_two::table_two_row;
 
 /// The calibration `predict --system` uses unless given another: the shift law fitted on the
 /// full-height study (`reference_data/native/full-ly5`) with the paper's rheology, made by
@@ -153,4 +154,58 @@ pub fn predict(
         a_eq29: scene.correlation_velocity_constant(),
         solves: flow.solves,
     })
+}
+
+/// One Table I system's prediction beside the paper's Table II and, where a study has the
+/// system, its run's fitted A.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CataloguePrediction {
+    /// The system.
+    pub system: String,
+    /// Predicted A (cm^2/s).
+    #[serde(rename = "A_predicted")]
+    pub a_predicted: f64,
+    /// Predicted mdot at Table I's thickness (g/s).
+    pub mdot_g_per_s: f64,
+    /// The model's bulk density at r1 (g/cm^3).
+    pub rho_exit: f64,
+    /// Table II's fitted A (cm^2/s).
+    #[serde(rename = "A_table2")]
+    pub a_table2: Option<f64>,
+    /// Table II's mdot (g/s).
+    pub mdot_table2: Option<f64>,
+    /// The study run's fitted A (cm^2/s).
+    #[serde(rename = "A_run")]
+    pub a_run: Option<f64>,
+    /// Whether the calibration was fitted on this system (its error is then in-sample).
+    pub calibrated_on_it: bool,
+}
+
+/// [`predict`] for every Table I system at full scale, beside Table II and `study`'s runs.
+pub fn predict_catalogue(
+    cal: &ShiftLawCalibration,
+    study: Option<&Study>,
+    opts: &ClosureOptions,
+) -> Result<Vec<CataloguePrediction>> {
+    catalogue()?
+        .into_iter()
+        .map(|row| {
+            let name = row.system.as_str();
+            let pr = predict(&row.scene(), cal, opts)?;
+            let paper = table_two_row(name)?;
+            Ok(CataloguePrediction {
+                system: row.system.clone(),
+                a_predicted: pr.a_predicted,
+                mdot_g_per_s: pr.mdot_g_per_s,
+                rho_exit: pr.rho_exit,
+                a_table2: paper.as_ref().map(|r| r.a_fitted),
+                mdot_table2: paper.as_ref().map(|r| r.mdot),
+                a_run: study
+                    .and_then(|st| st.system(name))
+                    .and_then(|s| s.analysis.summary.a_fitted)
+                    .map(|e| e.value),
+                calibrated_on_it: cal.systems.iter().any(|s| s == name),
+            })
+        })
+        .collect()
 }

@@ -12,15 +12,15 @@ use clap::Args;
 use super::SceneArgs;
 use super::theory::{MethodArg, MuIArgs, TheoryCommand, VariantArg};
 use crate::analysis::closure::{RheologySource, compare_closures};
-use crate::analysis::prediction::{ShiftLawCalibration, calibrate_shift_law, predict};
+use crate::analysis::prediction::{
+    ShiftLawCalibration, calibrate_shift_law, predict, predict_catalogue,
+};
 use crate::analysis::{AnalysisOptions, RunOptions, StudyOptions, analyse_studies};
 use crate::plot::closure::fig_closure_parity;
 use crate::plot::{Format, draw_all};
-use crate::scene::catalogue;
 use crate::theory::correlation::{VelocityCorrelation, mass_flow_rate};
 use crate::theory::exit_closure::ClosureOptions;
 use crate::theory::rheology::PHI_MIN_DEFAULT;
-use crate::theory::table_two::table_two_row;
 
 /// Arguments of `predict`.
 #[derive(Debug, Args)]
@@ -252,27 +252,7 @@ fn closed(p: &PredictArgs) -> Result<()> {
     } else {
         Some(load_study(&p.runs, false)?)
     };
-    let mut rows = Vec::new();
-    for row in catalogue()? {
-        let name = row.system.as_str();
-        let pr = predict(&row.scene(), &cal, &opts)?;
-        let paper = table_two_row(name)?;
-        let run_a = study.as_ref().and_then(|st| {
-            st.system(name)
-                .and_then(|s| s.analysis.summary.a_fitted)
-                .map(|e| e.value)
-        });
-        rows.push(serde_json::json!({
-            "system": name,
-            "A_predicted": pr.a_predicted,
-            "mdot_g_per_s": pr.mdot_g_per_s,
-            "rho_exit": pr.rho_exit,
-            "A_table2": paper.as_ref().map(|r| r.a_fitted),
-            "mdot_table2": paper.as_ref().map(|r| r.mdot),
-            "A_run": run_a,
-            "calibrated_on_it": cal.systems.iter().any(|s| s == name),
-        }));
-    }
+    let rows = predict_catalogue(&cal, study.as_ref(), &opts)?;
     if p.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
@@ -287,22 +267,14 @@ fn closed(p: &PredictArgs) -> Result<()> {
     );
     println!("|---|---|---|---|---|---|");
     for r in &rows {
-        let f = |k: &str| r[k].as_f64();
-        let (a, m) = (
-            f("A_predicted").unwrap_or(f64::NAN),
-            f("mdot_g_per_s").unwrap_or(f64::NAN),
-        );
+        let (a, m) = (r.a_predicted, r.mdot_g_per_s);
         println!(
             "| {}{} | {a:.2} | {m:.2} | {} | {} | {} |",
-            r["system"].as_str().unwrap_or(""),
-            if r["calibrated_on_it"] == true {
-                "*"
-            } else {
-                ""
-            },
-            pct(a, f("A_table2")),
-            pct(m, f("mdot_table2")),
-            pct(a, f("A_run"))
+            r.system,
+            if r.calibrated_on_it { "*" } else { "" },
+            pct(a, r.a_table2),
+            pct(m, r.mdot_table2),
+            pct(a, r.a_run)
         );
     }
     println!(
