@@ -1,7 +1,8 @@
 //! The native DEM gives bitwise the same trajectory for any thread count (pair forces are
 //! summed per particle in a fixed order over blocks of particles whose size depends on the
 //! particle count only), and the same seed
-//! gives the same run. The pair pass on SIMD registers gives the bits of one contact at a time.
+//! gives the same run. The pair pass on SIMD registers gives the bits of one contact at a time,
+//! and scanning the near list alone gives the bits of a scan of the whole Verlet list.
 
 use hopper_fit::dem::Engine;
 use hopper_fit::dem::wedge::{WedgeLayout, engine_for};
@@ -12,6 +13,15 @@ fn run(threads: usize, seed: u64, steps: u64) -> Engine {
 }
 
 fn run_lanes(threads: usize, seed: u64, steps: u64, one_lane: bool) -> Engine {
+    run_with(threads, seed, steps, |e| {
+        if one_lane {
+            e.use_one_lane();
+        }
+    })
+}
+
+/// The packing run of [`run`], with `setup` applied to the engine before the first step.
+fn run_with(threads: usize, seed: u64, steps: u64, setup: impl Fn(&mut Engine) + Sync) -> Engine {
     let mut scene = system("S2").unwrap().at_scale(Scale::Tiny);
     scene.seed = seed;
     let layout = WedgeLayout::from_scene(&scene).unwrap();
@@ -28,9 +38,7 @@ fn run_lanes(threads: usize, seed: u64, steps: u64, one_lane: bool) -> Engine {
             *v = [-60.0 * x[0] / rho, 0.0, -60.0 * x[2] / rho];
         }
         let mut e = engine_for(&scene, &layout, p).unwrap();
-        if one_lane {
-            e.use_one_lane();
-        }
+        setup(&mut e);
         e.run(steps).unwrap();
         e
     })
@@ -102,4 +110,31 @@ fn simd_pair_pass_gives_the_bits_of_one_contact_at_a_time() {
     assert_eq!(state_bits(&wide), state_bits(&one));
     assert_eq!(wide.particles, one.particles);
     assert_eq!(wide.rebuilds, one.rebuilds);
+}
+
+#[test]
+fn scanning_the_near_list_gives_the_bits_of_the_whole_list() {
+    let steps = 5_000;
+    let near = run(1, 3, steps);
+    // A near skin equal to the Verlet skin makes the near list the whole list.
+    let whole = run_with(1, 3, steps, |e| {
+        let skin = e.config.skin;
+        e.set_near_skin(skin).unwrap();
+    });
+    assert!(
+        near.near_refreshes > 2 * near.rebuilds,
+        "the near list should be refreshed between builds: {} refreshes, {} builds",
+        near.near_refreshes,
+        near.rebuilds
+    );
+    assert!(
+        near.near_entries() < near.neighbor_entries() * 3 / 4,
+        "the near list should leave entries out: {} of {}",
+        near.near_entries(),
+        near.neighbor_entries()
+    );
+    assert_eq!(whole.near_entries(), whole.neighbor_entries());
+    assert!(near.contacts().len() > 20);
+    assert_eq!(state_bits(&near), state_bits(&whole));
+    assert_eq!(near.rebuilds, whole.rebuilds);
 }

@@ -15,7 +15,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 
 use crate::dem::wedge::{WedgeLayout, engine_for};
-use crate::dem::{Particles, wedge::PLATE};
+use crate::dem::{Particles, PhaseTimes, wedge::PLATE};
 use crate::runner::thread_pool;
 use crate::scene::{HopperScene, Scale, SceneSelection};
 
@@ -62,6 +62,25 @@ pub struct BenchRow {
     pub lammps_particle_steps_per_s: Option<f64>,
     /// native / LAMMPS.
     pub ratio: Option<f64>,
+    /// The native run's own counts and where its time went.
+    pub native: NativeProfile,
+}
+
+/// What the native engine did in a benchmark run, at its end.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct NativeProfile {
+    /// Verlet-list entries per grain (half list: each pair once).
+    pub verlet_entries_per_grain: f64,
+    /// Near-list entries per grain: the entries the force pass scans.
+    pub near_entries_per_grain: f64,
+    /// Touching pairs per grain.
+    pub contacts_per_grain: f64,
+    /// Verlet-list builds during the run.
+    pub rebuilds: u64,
+    /// Near-list refreshes during the run (builds included).
+    pub near_refreshes: u64,
+    /// Wall-clock seconds of each stage of the steps.
+    pub phase_seconds: PhaseTimes,
 }
 
 /// Runs `bench dem`.
@@ -87,7 +106,7 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
     };
     let mut rows = Vec::new();
     for &t in &threads {
-        let native = native_rate(&scene, &layout, &particles, a.steps, t)?;
+        let (native, profile) = native_rate(&scene, &layout, &particles, a.steps, t)?;
         let lammps = if a.against_lammps {
             Some(lammps_rate(
                 &scene, &layout, &particles, a.steps, t, &workdir,
@@ -102,6 +121,7 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
             native_particle_steps_per_s: native,
             lammps_particle_steps_per_s: lammps,
             ratio: lammps.map(|l| native / l),
+            native: profile,
         });
     }
     if a.workdir.is_none() {
@@ -129,6 +149,28 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
                 r.lammps_particle_steps_per_s
                     .map_or("-".into(), |l| format!("{l:.3e}")),
                 r.ratio.map_or("-".into(), |x| format!("{x:.2}"))
+            );
+        }
+        println!(
+            "native engine, per grain: list entries, near entries, contacts; builds, refreshes; share of the step"
+        );
+        for r in &rows {
+            let (n, t) = (&r.native, &r.native.phase_seconds);
+            let share = |x: f64| 100.0 * x / t.total();
+            println!(
+                "{:>5}  {:.2} {:.2} {:.2}; {} {}; integrate {:.0} %, neighbour lists {:.0} %, \
+                 pairs {:.0} %, walls and gravity {:.0} %, second kick {:.0} %",
+                r.threads,
+                n.verlet_entries_per_grain,
+                n.near_entries_per_grain,
+                n.contacts_per_grain,
+                n.rebuilds,
+                n.near_refreshes,
+                share(t.integrate_first),
+                share(t.neighbor),
+                share(t.pairs),
+                share(t.walls_and_gravity),
+                share(t.integrate_second)
             );
         }
     }
@@ -168,18 +210,36 @@ fn native_rate(
     p: &Particles,
     steps: u64,
     threads: usize,
-) -> Result<f64> {
+) -> Result<(f64, NativeProfile)> {
     let pool = thread_pool(Some(threads))?;
-    pool.install(|| -> Result<f64> {
+    pool.install(|| -> Result<(f64, NativeProfile)> {
         let mut e = engine_for(scene, layout, p.clone())?;
         e.set_wall_enabled(PLATE, true);
+        let (rebuilds, refreshes, times) = (e.rebuilds, e.near_refreshes, e.phase_times);
         let start = Instant::now();
         let mut particle_steps = 0.0;
         for _ in 0..steps {
             particle_steps += e.len() as f64;
             e.step()?;
         }
-        Ok(particle_steps / start.elapsed().as_secs_f64())
+        let rate = particle_steps / start.elapsed().as_secs_f64();
+        let per_grain = |x: usize| x as f64 / e.len().max(1) as f64;
+        let t = e.phase_times;
+        let profile = NativeProfile {
+            verlet_entries_per_grain: per_grain(e.neighbor_entries()),
+            near_entries_per_grain: per_grain(e.near_entries()),
+            contacts_per_grain: per_grain(e.contacts().len()),
+            rebuilds: e.rebuilds - rebuilds,
+            near_refreshes: e.near_refreshes - refreshes,
+            phase_seconds: PhaseTimes {
+                integrate_first: t.integrate_first - times.integrate_first,
+                neighbor: t.neighbor - times.neighbor,
+                pairs: t.pairs - times.pairs,
+                walls_and_gravity: t.walls_and_gravity - times.walls_and_gravity,
+                integrate_second: t.integrate_second - times.integrate_second,
+            },
+        };
+        Ok((rate, profile))
     })
 }
 

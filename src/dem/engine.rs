@@ -3,13 +3,15 @@
 //! pair forces, wall forces, body force, half kick. Force evaluation runs on the rayon pool of
 //! the caller; the result does not depend on its size (see [`crate::dem`]).
 
+use std::time::Instant;
+
 use rayon::prelude::*;
 
 use super::body_force::BodyForce;
 use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
 use super::integrator::{final_integrate, initial_integrate};
-use super::neighbor::{Domain, NeighborList};
+use super::neighbor::{Domain, NEAR_SKIN_FRACTION, NeighborList};
 use super::pair_pass::{BlockPass, MAX_OVERLAP_FRACTION, Worst, worse};
 use super::state::{Particles, add_assign, sub_assign, sub_scaled};
 use super::walls::{PlaneWall, WallContact};
@@ -37,6 +39,33 @@ pub struct EngineConfig {
     pub skin: f64,
 }
 
+/// Wall-clock seconds spent in each stage of [`Engine::step`] since the engine was made: where
+/// the time goes, for `bench dem`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct PhaseTimes {
+    /// First half kick and drift, with the skin checks.
+    pub integrate_first: f64,
+    /// Verlet-list builds (cell sort, history carried over) and near-list refreshes.
+    pub neighbor: f64,
+    /// The pair-force pass over the near list.
+    pub pairs: f64,
+    /// Cross-block pair forces, walls and gravity.
+    pub walls_and_gravity: f64,
+    /// Second half kick.
+    pub integrate_second: f64,
+}
+
+impl PhaseTimes {
+    /// All stages together (s).
+    pub fn total(&self) -> f64 {
+        self.integrate_first
+            + self.neighbor
+            + self.pairs
+            + self.walls_and_gravity
+            + self.integrate_second
+    }
+}
+
 /// A running simulation.
 #[derive(Debug, Clone)]
 pub struct Engine {
@@ -51,6 +80,12 @@ pub struct Engine {
     pub time: f64,
     /// Neighbour-list builds so far.
     pub rebuilds: u64,
+    /// Near-list refreshes so far (each Verlet build refreshes it too).
+    pub near_refreshes: u64,
+    /// Skin of the near list (cm).
+    near_skin: f64,
+    /// Time spent in each stage of a step.
+    pub phase_times: PhaseTimes,
     /// Per-entry pair force on the owner (dyn), scratch of the force pass.
     pair_force: Vec<[f64; 3]>,
     /// Per-entry torque lever (dyn), scratch of the force pass.
@@ -127,6 +162,7 @@ impl Engine {
             None,
             0,
         )?;
+        let near_skin = config.skin * NEAR_SKIN_FRACTION;
         let mut e = Self {
             config,
             particles,
@@ -134,6 +170,9 @@ impl Engine {
             step: 0,
             time: 0.0,
             rebuilds: 1,
+            near_refreshes: 0,
+            near_skin,
+            phase_times: PhaseTimes::default(),
             pair_force: Vec::new(),
             pair_lever: Vec::new(),
             near_walls: Vec::new(),
@@ -143,6 +182,7 @@ impl Engine {
         };
         e.any_fixed = e.particles.any_fixed();
         e.near_walls = e.wall_candidates();
+        e.refresh_near();
         e.compute_forces(false)?;
         Ok(e)
     }
@@ -183,6 +223,26 @@ impl Engine {
         self.list.entries()
     }
 
+    /// Number of near-list entries (pairs within cutoff + near skin at its last refresh): the
+    /// entries the force pass scans.
+    pub fn near_entries(&self) -> usize {
+        self.list.near_entry.len()
+    }
+
+    /// Sets the skin of the near list (cm; at most the Verlet skin, which makes the near list
+    /// the whole list) and refreshes it. The trajectory does not depend on it.
+    pub fn set_near_skin(&mut self, near_skin: f64) -> Result<(), DemError> {
+        if !(near_skin > 0.0 && near_skin <= self.config.skin) {
+            return Err(DemError::Invalid(format!(
+                "near skin {near_skin} cm is not in (0, skin = {} cm]",
+                self.config.skin
+            )));
+        }
+        self.near_skin = near_skin;
+        self.refresh_near();
+        Ok(())
+    }
+
     /// Number of list entries whose partners are in different force blocks (summed through
     /// the transposed list).
     pub fn cross_block_entries(&self) -> usize {
@@ -198,15 +258,28 @@ impl Engine {
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), DemError> {
         let dt = self.config.law.dt;
-        let d2 = initial_integrate(&mut self.particles, dt, &self.list.pos_at_build);
-        if self.list.needs_rebuild(d2) {
+        let start = Instant::now();
+        let [d2_build, d2_near] = initial_integrate(
+            &mut self.particles,
+            dt,
+            [&self.list.pos_at_build, &self.list.pos_at_near],
+        );
+        let integrated = Instant::now();
+        if self.list.needs_rebuild(d2_build) {
             self.rebuild(None)?;
+        } else if self.list.needs_near_refresh(d2_near) {
+            self.refresh_near();
         }
+        let t = &mut self.phase_times;
+        t.integrate_first += (integrated - start).as_secs_f64();
+        t.neighbor += integrated.elapsed().as_secs_f64();
         self.step += 1;
         // From the step count, not a running sum, so that time does not drift.
         self.time = self.step as f64 * dt;
         self.compute_forces(true)?;
+        let kicked = Instant::now();
         final_integrate(&mut self.particles, dt);
+        self.phase_times.integrate_second += kicked.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -230,7 +303,26 @@ impl Engine {
         )?;
         self.rebuilds += 1;
         self.near_walls = self.wall_candidates();
+        self.refresh_near();
         Ok(())
+    }
+
+    /// Refreshes the near list at the current positions and clears the per-entry pair
+    /// forces, which the force pass writes for the near entries only.
+    fn refresh_near(&mut self) {
+        let p = &self.particles;
+        self.list.refresh_near(
+            &p.pos,
+            &p.radius,
+            &self.config.domain.periods(),
+            self.near_skin,
+        );
+        let entries = self.list.entries();
+        for scratch in [&mut self.pair_force, &mut self.pair_lever] {
+            scratch.clear();
+            scratch.resize(entries, [0.0; 3]);
+        }
+        self.near_refreshes += 1;
     }
 
     /// The walls each particle may touch before the next rebuild: those closer than its
@@ -347,9 +439,7 @@ impl Engine {
         let fixed = &p.fixed[..n];
         let (offsets, neigh, image) = (&list.offsets[..=n], &list.neigh, &list.image);
         let shifts = Domain::image_shifts(&period);
-        let entries = neigh.len();
-        self.pair_force.resize(entries, [0.0; 3]);
-        self.pair_lever.resize(entries, [0.0; 3]);
+        let (near_offsets, near_entry) = (&list.near_offsets[..=n], &list.near_entry);
         let block = list.block;
         let nblocks = n.div_ceil(block);
         let block_len = |b: usize| offsets[((b + 1) * block).min(n)] - offsets[b * block];
@@ -374,6 +464,7 @@ impl Engine {
             }
         }
         let arch = self.arch;
+        let start = Instant::now();
         let worst_pairs = p
             .force
             .par_chunks_mut(block)
@@ -393,6 +484,8 @@ impl Engine {
                     ids,
                     fixed,
                     offsets,
+                    near_offsets,
+                    near_entry,
                     neigh,
                     image,
                     shifts: &shifts,
@@ -404,6 +497,7 @@ impl Engine {
                 })
             })
             .reduce(|| (0.0, 0, 0), worse);
+        let paired = Instant::now();
         let (rev_offsets, rev_entry) = (&list.rev_offsets, &list.rev_entry);
         let (pair_force, pair_lever) = (&self.pair_force, &self.pair_lever);
         let near_walls = &self.near_walls[..n];
@@ -465,6 +559,8 @@ impl Engine {
                 worst
             })
             .reduce(|| (0.0, 0, 0), worse);
+        self.phase_times.pairs += (paired - start).as_secs_f64();
+        self.phase_times.walls_and_gravity += paired.elapsed().as_secs_f64();
         let worst = worse(worst_pairs, worst_walls);
         if worst.0 > MAX_OVERLAP_FRACTION {
             return Err(DemError::Overlap {

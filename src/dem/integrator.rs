@@ -29,8 +29,9 @@ fn kick(v: &mut [f64; 3], w: &mut [f64; 3], h: HalfKick<'_>, i: usize) {
 }
 
 /// Half kick with the current force/torque and a full drift; returns the largest squared
-/// displacement from `pos_at_build` (cm^2), for the Verlet-skin check.
-pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) -> f64 {
+/// displacement (cm^2) from each of the two reference positions `since` (the Verlet list's
+/// build and the near list's refresh), for their skin checks.
+pub fn initial_integrate(p: &mut Particles, dt: f64, since: [&[[f64; 3]]; 2]) -> [f64; 2] {
     let n = p.len();
     let half = HalfKick {
         dtf: 0.5 * dt,
@@ -40,7 +41,7 @@ pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) 
         radius: &p.radius[..n],
     };
     let fixed = &p.fixed[..n];
-    let pos_at_build = &pos_at_build[..n];
+    let since = since.map(|x| &x[..n]);
     p.pos
         .par_chunks_mut(CHUNK)
         .zip(p.vel.par_chunks_mut(CHUNK))
@@ -49,7 +50,7 @@ pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) 
         .map(|(c, ((x, v), w))| {
             let base = c * CHUNK;
             let len = x.len().min(v.len()).min(w.len());
-            let mut d2_max = 0.0f64;
+            let mut d2_max = [0.0f64; 2];
             for k in 0..len {
                 let i = base + k;
                 if fixed[i] {
@@ -57,13 +58,15 @@ pub fn initial_integrate(p: &mut Particles, dt: f64, pos_at_build: &[[f64; 3]]) 
                 }
                 kick(&mut v[k], &mut w[k], half, i);
                 add_scaled(&mut x[k], dt, v[k]);
-                let x0 = pos_at_build[i];
-                let d = [x[k][0] - x0[0], x[k][1] - x0[1], x[k][2] - x0[2]];
-                d2_max = d2_max.max(dot(d, d));
+                for (m, x0) in d2_max.iter_mut().zip(since) {
+                    let x0 = x0[i];
+                    let d = [x[k][0] - x0[0], x[k][1] - x0[1], x[k][2] - x0[2]];
+                    *m = m.max(dot(d, d));
+                }
             }
             d2_max
         })
-        .reduce(|| 0.0, f64::max)
+        .reduce(|| [0.0; 2], |a, b| [a[0].max(b[0]), a[1].max(b[1])])
 }
 
 /// Second half kick with the new force and torque.
@@ -106,7 +109,7 @@ mod tests {
         let dt = 1e-3;
         for _ in 0..1000 {
             p.force[0] = [0.0, 0.0, -4.0];
-            initial_integrate(&mut p, dt, &x0);
+            initial_integrate(&mut p, dt, [&x0, &x0]);
             p.force[0] = [0.0, 0.0, -4.0];
             final_integrate(&mut p, dt);
         }

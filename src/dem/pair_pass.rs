@@ -1,4 +1,4 @@
-//! The pair-force pass over one block of particles: the neighbour entries are scanned in order,
+//! The pair-force pass over one block of particles: the near list's entries are scanned in order,
 //! the touching pairs are gathered into a `Stage` of up to [`STAGE`] contacts, the contact
 //! law runs on them a SIMD register at a time ([`PairLaw::force_lanes`]), and the forces are
 //! added back in entry order. Adding in entry order keeps the sums, and so the trajectory,
@@ -115,6 +115,11 @@ pub struct BlockPass<'a, const HIST: bool, const UPDATE: bool, const FIXED: bool
     pub fixed: &'a [bool],
     /// Neighbour list: entries of particle i are `offsets[i]..offsets[i + 1]`.
     pub offsets: &'a [usize],
+    /// Near list: the entries of particle i that can touch are
+    /// `near_entry[near_offsets[i]..near_offsets[i + 1]]`.
+    pub near_offsets: &'a [usize],
+    /// Entry indices of the near list.
+    pub near_entry: &'a [u32],
     /// Second partner of each entry.
     pub neigh: &'a [u32],
     /// Periodic image code of each entry.
@@ -127,7 +132,8 @@ pub struct BlockPass<'a, const HIST: bool, const UPDATE: bool, const FIXED: bool
     pub t_out: &'a mut [[f64; 3]],
     /// History of the block's entries (empty without `HIST`).
     pub hist: &'a mut [[f64; 3]],
-    /// Pair force of the block's entries whose partner is in another block (dyn).
+    /// Pair force of the block's entries whose partner is in another block (dyn); zero for
+    /// the entries outside the near list (not written here).
     pub pf: &'a mut [[f64; 3]],
     /// Torque lever of those entries (dyn).
     pub pl: &'a mut [[f64; 3]],
@@ -152,6 +158,8 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
             ids,
             fixed,
             offsets,
+            near_offsets,
+            near_entry,
             neigh,
             image,
             shifts,
@@ -177,14 +185,8 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
         for local in 0..nloc {
             let i = base_i + local;
             let (xi, ri) = (pos[i], radius[i]);
-            // One length for every per-entry slice, so that their indexing needs no bounds
-            // check.
-            let nb = &neigh[offsets[i]..offsets[i + 1]];
-            let len = nb.len();
-            let lo = offsets[i] - base_k;
-            let im = &image[offsets[i]..offsets[i] + len];
-            for e in 0..len {
-                let (j, code) = (nb[e] as usize, im[e]);
+            for &entry in &near_entry[near_offsets[i]..near_offsets[i + 1]] {
+                let (j, code) = (neigh[entry as usize] as usize, image[entry as usize]);
                 let xj = pos[j];
                 let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
                 if code != NO_SHIFT {
@@ -196,7 +198,7 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
                 // j > i >= base_i: the offset in the block, or beyond it.
                 let jl = j.wrapping_sub(base_i);
                 let in_block = jl < nloc;
-                let k = lo + e;
+                let k = entry as usize - base_k;
                 // Every entry is written to the next free slot, and the slot is kept (the
                 // count advances) only when the pair touches: whether it does is close to a
                 // coin toss in a dense bed, and a branch on it would be mispredicted often.
