@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use hopper_fit::analysis::chute::ChuteRheologyTable;
 use hopper_fit::analysis::closure::{ClosureComparison, compare_closures};
 use hopper_fit::analysis::{RunOptions, StudyOptions, analyse_studies};
 use hopper_fit::theory::exit_closure::ClosureOptions;
@@ -22,15 +23,21 @@ fn comparison() -> ClosureComparison {
         },
     )
     .unwrap();
-    compare_closures(&study, &ClosureOptions::default()).unwrap()
+    compare_closures(
+        &study,
+        &ClosureOptions::default(),
+        &ChuteRheologyTable::default_table().unwrap(),
+    )
+    .unwrap()
 }
 
 /// (closure, rheology source, max |error| %, RMS %), as docs/theory.md prints them.
-const DOCUMENTED: [(&str, &str, f64, f64); 4] = [
+const DOCUMENTED: [(&str, &str, f64, f64); 5] = [
     ("shift_law", "hopper", 8.8, 2.5),
     ("effective_exit_d0", "hopper", 27.3, 10.4),
     ("fraction_law", "hopper", 45.1, 17.4),
     ("shift_law", "paper", 24.2, 7.2),
+    ("shift_law", "chute", 5.3, 2.3),
 ];
 
 #[test]
@@ -68,6 +75,20 @@ fn the_documented_closure_errors_of_the_full_height_study() {
         .map(|r| r.name.as_str())
         .collect();
     assert_eq!(outside, ["S10"]);
+    // The true prediction (the chute's rheology, the shift law left out one system at a
+    // time): every system within 5 % of its run but S12 (+5.3 %).
+    let chute = cmp
+        .columns
+        .iter()
+        .find(|c| c.closure == "shift_law" && c.rheology.name() == "chute")
+        .unwrap();
+    let outside: Vec<&str> = chute
+        .rows
+        .iter()
+        .filter(|r| r.rel_error.unwrap().abs() > 0.05)
+        .map(|r| r.name.as_str())
+        .collect();
+    assert_eq!(outside, ["S12"]);
 
     // The parity figure of the same comparison: five closures and the Eq. 29 / Savage panel.
     let fig = hopper_fit::plot::closure::fig_closure_parity(&cmp).unwrap();

@@ -168,7 +168,8 @@ fn analyze_writes_its_figures() {
 #[test]
 fn plot_puts_the_committed_inclined_plane_runs_beside_the_hopper() {
     let out = tempfile::tempdir().unwrap();
-    let chute = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/native/chute-ci");
+    let chute =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/native/chute-ci-dt50/mu_p0.5");
     let o = Command::new(BIN)
         .args(["plot", "--runs", REFERENCE, "--quiet", "--chute"])
         .arg(chute.join("21"))

@@ -5,11 +5,13 @@
 use anyhow::{Result, anyhow};
 use serde::{Deserialize, Serialize};
 
+use super::chute::ChuteRheologyTable;
 use super::study::{Study, SystemResult};
 use crate::fit::exit_closure::{
     ClosureCase, ExitLength, LooPrediction, error_summary, leave_one_out_exit_radius,
     leave_one_out_fraction_law, leave_one_out_shift_law,
 };
+use crate::scene::HopperScene;
 use crate::theory::exit_closure::ClosureOptions;
 use crate::theory::rheology::{
     JopFriction, LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction,
@@ -25,17 +27,25 @@ pub enum RheologySource {
     /// The paper's inclined-plane constants for every system: Eq. 28 (mu_s 0.364, mu_m 0.968,
     /// I0 0.875) and Eq. 27 with phi0 0.60, c 0.3.
     Paper,
+    /// Eqs. 26-27 fitted to inclined-plane runs of the system's own grains (mu_p, stiffness):
+    /// a [`ChuteRheologyTable`], no hopper run.
+    Chute,
 }
 
 impl RheologySource {
     /// Every source, in the order of the tables.
-    pub const ALL: [RheologySource; 2] = [RheologySource::Hopper, RheologySource::Paper];
+    pub const ALL: [RheologySource; 3] = [
+        RheologySource::Hopper,
+        RheologySource::Paper,
+        RheologySource::Chute,
+    ];
 
     /// Its name in tables and JSON.
     pub fn name(self) -> &'static str {
         match self {
             RheologySource::Hopper => "hopper",
             RheologySource::Paper => "paper",
+            RheologySource::Chute => "chute",
         }
     }
 }
@@ -53,8 +63,35 @@ pub fn paper_rheology() -> Result<(MuILaw, SolidFraction)> {
     ))
 }
 
-/// `system` as a closure case with the rheology of `source`.
-pub fn closure_case(system: &SystemResult, source: RheologySource) -> Result<ClosureCase> {
+/// The rheology of `scene` from a source that needs no hopper run (`paper` or `chute`, the
+/// latter from `chute`), with a note on how it was found.
+pub fn scene_rheology(
+    scene: &HopperScene,
+    source: RheologySource,
+    chute: &ChuteRheologyTable,
+) -> Result<(MuILaw, SolidFraction, String)> {
+    match source {
+        RheologySource::Paper => {
+            let (law, sf) = paper_rheology()?;
+            Ok((law, sf, "the paper's Eqs. 27-28".into()))
+        }
+        RheologySource::Chute => {
+            let r = chute.for_scene(scene)?;
+            Ok((MuILaw::Linear(r.friction), r.solid_fraction, r.note))
+        }
+        RheologySource::Hopper => Err(anyhow!(
+            "{}: the `hopper` rheology is a run's own fit; a scene without a run needs `paper` or `chute`",
+            scene.name
+        )),
+    }
+}
+
+/// `system` as a closure case with the rheology of `source` (`chute` from `chute`).
+pub fn closure_case(
+    system: &SystemResult,
+    source: RheologySource,
+    chute: &ChuteRheologyTable,
+) -> Result<ClosureCase> {
     let s = &system.analysis.summary;
     let scene = &system.scene;
     let a_dem = s
@@ -77,7 +114,10 @@ pub fn closure_case(system: &SystemResult, source: RheologySource) -> Result<Clo
                 SolidFraction::new(phi0, c.max(0.0), PHI_MIN_DEFAULT.min(phi0))?,
             )
         }
-        RheologySource::Paper => paper_rheology()?,
+        RheologySource::Paper | RheologySource::Chute => {
+            let (law, sf, _) = scene_rheology(scene, source, chute)?;
+            (law, sf)
+        }
     };
     Ok(ClosureCase {
         name: system.name.clone(),
@@ -125,9 +165,13 @@ pub struct ClosureComparison {
     pub columns: Vec<ClosureColumn>,
 }
 
-/// Measures every closure with every rheology source on the systems of `study` that have a
-/// fitted A.
-pub fn compare_closures(study: &Study, opts: &ClosureOptions) -> Result<ClosureComparison> {
+/// Measures every closure with every rheology source (`chute` from `chute`) on the systems
+/// of `study` that have a fitted A.
+pub fn compare_closures(
+    study: &Study,
+    opts: &ClosureOptions,
+    chute: &ChuteRheologyTable,
+) -> Result<ClosureComparison> {
     let systems: Vec<&SystemResult> = study
         .systems
         .iter()
@@ -137,7 +181,7 @@ pub fn compare_closures(study: &Study, opts: &ClosureOptions) -> Result<ClosureC
     for source in RheologySource::ALL {
         let cases: Vec<ClosureCase> = systems
             .iter()
-            .map(|s| closure_case(s, source))
+            .map(|s| closure_case(s, source, chute))
             .collect::<Result<_>>()?;
         for length in ExitLength::ALL {
             let rows = leave_one_out_exit_radius(&cases, length, opts)?;

@@ -1,12 +1,14 @@
-//! A system's discharge predicted with no simulation of it: the mu-I model (Eq. 18) with the
-//! paper's rheology (Eqs. 27-28), closed at the exit by the shift law calibrated on a study
+//! A system's discharge predicted with no simulation of it: the mu-I model (Eq. 18) with a
+//! rheology that needs no hopper run (the paper's Eqs. 27-28, or Eqs. 26-27 fitted to
+//! inclined-plane runs of the system's grains), closed at the exit by the shift law calibrated on a study
 //! (`fit::exit_closure::fit_shift_law`), then mdot from Eq. 10 with the density the model
 //! gives at the exit.
 
 use anyhow::{Context, Result, bail};
 use serde::{Deserialize, Serialize};
 
-use super::closure::{RheologySource, closure_case, paper_rheology};
+use super::chute::ChuteRheologyTable;
+use super::closure::{RheologySource, closure_case, scene_rheology};
 use super::study::Study;
 use crate::fit::exit_closure::{ShiftLaw, error_summary, fit_shift_law, leave_one_out_shift_law};
 use crate::scene::{HopperScene, catalogue};
@@ -14,11 +16,21 @@ use crate::theory::correlation::mass_flow_rate;
 use crate::theory::exit_closure::{ClosureOptions, ExitCondition, close_at_exit};
 use crate::theory::table_two::table_two_row;
 
-/// The calibration `predict --system` uses unless given another: the shift law fitted on the
-/// full-height study (`reference_data/native/full-ly5`) with the paper's rheology, made by
-/// `hopper-fit predict --calibrate reference_data/native/full-ly5`.
-pub const DEFAULT_CALIBRATION: &str =
+/// The calibration `predict --system --rheology paper` uses unless given another: the shift
+/// law fitted on the full-height study (`reference_data/native/full-ly5`) with the paper's
+/// rheology, made by `hopper-fit predict --calibrate reference_data/native/full-ly5
+/// --rheology paper`.
+pub const PAPER_CALIBRATION: &str =
     include_str!("../../reference_data/native/full-ly5/shift_law_paper.json");
+
+/// The calibration `predict --system --rheology chute` uses unless given another: the shift
+/// law fitted on the same study with the built-in chute rheology
+/// ([`super::chute::DEFAULT_CHUTE_RHEOLOGY`]).
+pub const CHUTE_CALIBRATION: &str =
+    include_str!("../../reference_data/native/full-ly5/shift_law_chute.json");
+
+/// The rheology of a prediction unless another is asked for.
+pub const DEFAULT_RHEOLOGY: RheologySource = RheologySource::Chute;
 
 /// The name of the default closure.
 pub const SHIFT_LAW: &str = "shift_law";
@@ -29,7 +41,7 @@ pub const SHIFT_LAW: &str = "shift_law";
 pub struct ShiftLawCalibration {
     /// The closure ([`SHIFT_LAW`]).
     pub closure: String,
-    /// The rheology the shifts were measured with (a prediction needs `paper`).
+    /// The rheology the shifts were measured with (a prediction needs `paper` or `chute`).
     pub rheology_source: RheologySource,
     /// The constants.
     pub law: ShiftLaw,
@@ -42,9 +54,21 @@ pub struct ShiftLawCalibration {
 }
 
 impl ShiftLawCalibration {
-    /// The committed calibration ([`DEFAULT_CALIBRATION`]).
-    pub fn default_calibration() -> Result<Self> {
-        serde_json::from_str(DEFAULT_CALIBRATION).context("the built-in shift-law calibration")
+    /// The committed calibration for `source` ([`PAPER_CALIBRATION`], [`CHUTE_CALIBRATION`]).
+    pub fn default_calibration(source: RheologySource) -> Result<Self> {
+        let text = match source {
+            RheologySource::Paper => PAPER_CALIBRATION,
+            RheologySource::Chute => CHUTE_CALIBRATION,
+            RheologySource::Hopper => bail!(
+                "no built-in calibration for the `hopper` rheology: a prediction needs `paper` or `chute`"
+            ),
+        };
+        serde_json::from_str(text).with_context(|| {
+            format!(
+                "the built-in shift-law calibration of the `{}` rheology",
+                source.name()
+            )
+        })
     }
 
     /// A calibration file written by `predict --calibrate`.
@@ -65,17 +89,18 @@ impl ShiftLawCalibration {
 }
 
 /// Fits the shift law on every system of `study` with a fitted A, with the rheology of
-/// `source`, and measures it leave-one-out.
+/// `source` (`chute` from `chute`), and measures it leave-one-out.
 pub fn calibrate_shift_law(
     study: &Study,
     source: RheologySource,
     opts: &ClosureOptions,
+    chute: &ChuteRheologyTable,
 ) -> Result<ShiftLawCalibration> {
     let cases = study
         .systems
         .iter()
         .filter(|s| s.analysis.summary.a_fitted.is_some())
-        .map(|s| closure_case(s, source))
+        .map(|s| closure_case(s, source, chute))
         .collect::<Result<Vec<_>>>()?;
     let law = fit_shift_law(&cases, opts)?;
     let (max, rms, _) = error_summary(&leave_one_out_shift_law(&cases, opts)?);
@@ -98,6 +123,8 @@ pub struct Prediction {
     pub closure: String,
     /// Where the rheology came from.
     pub rheology_source: RheologySource,
+    /// How the rheology was found (for `chute`: measured, or interpolated in mu_p).
+    pub rheology_note: String,
     /// Predicted A (cm^2/s).
     #[serde(rename = "A_predicted")]
     pub a_predicted: f64,
@@ -118,22 +145,23 @@ pub struct Prediction {
     pub solves: usize,
 }
 
-/// Predicts `scene`'s A and mdot from the paper's rheology and the calibrated shift law: no
-/// run of the scene is used. Refuses a calibration made with another rheology (its shifts
-/// belong to that rheology).
+/// Predicts `scene`'s A and mdot from the calibration's rheology (`paper`, or `chute` from
+/// `chute`) and its shift law: no run of the scene is used. A calibration made with the
+/// `hopper` rheology is refused (it needs the scene's own run).
 pub fn predict(
     scene: &HopperScene,
     cal: &ShiftLawCalibration,
     opts: &ClosureOptions,
+    chute: &ChuteRheologyTable,
 ) -> Result<Prediction> {
-    if cal.rheology_source != RheologySource::Paper {
+    let source = cal.rheology_source;
+    if source == RheologySource::Hopper {
         bail!(
-            "the calibration was made with the `{}` rheology; a prediction without a run needs \
-             one made with `paper` (hopper-fit predict --calibrate DIR)",
-            cal.rheology_source.name()
+            "the calibration was made with the `hopper` rheology; a prediction without a run \
+             needs one made with `paper` or `chute` (hopper-fit predict --calibrate DIR --rheology chute)"
         );
     }
-    let (law, solid_fraction) = paper_rheology()?;
+    let (law, solid_fraction, note) = scene_rheology(scene, source, chute)?;
     let g = &scene.geometry;
     let model = scene.mu_i_model(law, solid_fraction, 0.0, g.r2)?;
     let shift = cal.law.shift(scene.particles.d_p, g.r1());
@@ -144,7 +172,8 @@ pub fn predict(
     Ok(Prediction {
         system: scene.name.clone(),
         closure: SHIFT_LAW.to_string(),
-        rheology_source: RheologySource::Paper,
+        rheology_source: source,
+        rheology_note: note,
         a_predicted: a,
         mdot_g_per_s: mass_flow_rate(flow.rho_exit, a, g.theta_w(), g.l_y),
         rho_exit: flow.rho_exit,
@@ -179,6 +208,8 @@ pub struct CataloguePrediction {
     pub a_run: Option<f64>,
     /// Whether the calibration was fitted on this system (its error is then in-sample).
     pub calibrated_on_it: bool,
+    /// How the rheology was found.
+    pub rheology_note: String,
 }
 
 /// [`predict`] for every Table I system at full scale, beside Table II and `study`'s runs.
@@ -186,12 +217,13 @@ pub fn predict_catalogue(
     cal: &ShiftLawCalibration,
     study: Option<&Study>,
     opts: &ClosureOptions,
+    chute: &ChuteRheologyTable,
 ) -> Result<Vec<CataloguePrediction>> {
     catalogue()?
         .into_iter()
         .map(|row| {
             let name = row.system.as_str();
-            let pr = predict(&row.scene(), cal, opts)?;
+            let pr = predict(&row.scene(), cal, opts, chute)?;
             let paper = table_two_row(name)?;
             Ok(CataloguePrediction {
                 system: row.system.clone(),
@@ -205,6 +237,7 @@ pub fn predict_catalogue(
                     .and_then(|s| s.analysis.summary.a_fitted)
                     .map(|e| e.value),
                 calibrated_on_it: cal.systems.iter().any(|s| s == name),
+                rheology_note: pr.rheology_note,
             })
         })
         .collect()

@@ -8,8 +8,11 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
-use crate::plot::work_precision::{TheoryBench, TheoryBenchRow};
+use crate::analysis::chute::ChuteRheologyTable;
+use crate::analysis::prediction::{DEFAULT_RHEOLOGY, ShiftLawCalibration, predict};
+use crate::plot::work_precision::{PredictionBench, TheoryBench, TheoryBenchRow};
 use crate::scene::system;
+use crate::theory::exit_closure::ClosureOptions;
 use crate::theory::rheology::PHI_MIN_DEFAULT;
 use crate::theory::table_two::table_two_row;
 use crate::theory::{
@@ -139,12 +142,41 @@ pub fn bench(args: &BenchTheoryArgs) -> Result<TheoryBench> {
         Ok(black_box(acc))
     })?;
     Ok(TheoryBench {
+        prediction: Some(prediction_row(args.repeats)?),
         machine: Some(super::machine()),
         points: radii.len(),
         reference_rtol: REFERENCE_RTOL,
         reference_spread: spread,
         rows,
         savage_ns_per_point: t / grid.len() as f64 * 1e9,
+    })
+}
+
+/// One prediction of S2's A (the default closure and rheology, built-in calibration): its time
+/// and its difference from one with the Eq. 18 integration at rtol 1e-12.
+fn prediction_row(repeats: usize) -> Result<PredictionBench> {
+    let scene = system("S2")?;
+    let cal = ShiftLawCalibration::default_calibration(DEFAULT_RHEOLOGY)?;
+    let chute = ChuteRheologyTable::default_table()?;
+    let opts = ClosureOptions::default();
+    let (pr, t) = timed(repeats, || predict(&scene, &cal, &opts, &chute))?;
+    let tight = ClosureOptions {
+        ode: OdeOptions {
+            rtol: 1e-12,
+            ..opts.ode
+        },
+        ..opts
+    };
+    let reference = predict(&scene, &cal, &tight, &chute)?;
+    Ok(PredictionBench {
+        system: scene.name.clone(),
+        closure: format!("{} ({})", pr.closure, pr.rheology_source.name()),
+        a_predicted: pr.a_predicted,
+        solves: pr.solves,
+        time_ms: t * 1e3,
+        rtol_ode: opts.ode.rtol,
+        rtol_a: opts.rtol_a,
+        rel_error: (pr.a_predicted / reference.a_predicted - 1.0).abs(),
     })
 }
 
@@ -172,5 +204,19 @@ pub fn run(args: BenchTheoryArgs) -> Result<()> {
         "\nSavage profile (Eq. 11): {:.1} ns per point",
         report.savage_ns_per_point
     );
+    if let Some(p) = &report.prediction {
+        println!(
+            "Prediction of A without a run ({}, {}): A = {:.4} cm^2/s in {:.1} ms ({} Eq. 18 solves; \
+             rtol {:e}, root rtol {:e}); {:.1e} from the prediction at rtol 1e-12",
+            p.system,
+            p.closure,
+            p.a_predicted,
+            p.time_ms,
+            p.solves,
+            p.rtol_ode,
+            p.rtol_a,
+            p.rel_error
+        );
+    }
     Ok(())
 }

@@ -13,6 +13,7 @@ mod inspect;
 mod plot;
 mod predict;
 mod report;
+mod rheology;
 mod scene_args;
 mod simulate;
 mod study;
@@ -59,6 +60,8 @@ pub enum Command {
     /// Table II: A_savage recomputed from the geometry (--savage-only), or assembled from runs.
     #[command(after_help = CONVENTIONS)]
     Table2(table2::Table2Args),
+    /// Eqs. 26-27 fitted to inclined-plane runs (`simulate --chute`), one fit per kind of grain.
+    Rheology(rheology::RheologyArgs),
     /// Run a wedge scene on the native DEM (paper Sec. III protocol).
     #[command(after_help = CONVENTIONS)]
     Simulate(Box<simulate::SimulateArgs>),
@@ -99,6 +102,7 @@ pub fn main() -> ExitCode {
         Some(Command::Plot(a)) => plot::run(a),
         Some(Command::Report(a)) => report::run(a),
         Some(Command::Study(a)) => study::run(a),
+        Some(Command::Rheology(a)) => rheology::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,8 +1,9 @@
 //! `hopper-fit predict`: a system's discharge with no simulation: A from the correlation
 //! Eq. 29, mdot from Eq. 10, and the mu-I profiles (Eq. 18) with that A and a given rheology;
-//! or (`--closure shift_law`) A from the mu-I model closed at the exit with the paper's
-//! rheology, mdot from Eq. 10 with the model's exit density; `--calibrate` fits the closure
-//! on a study, `--compare` measures every closure on one.
+//! or (`--closure shift_law`) A from the mu-I model closed at the exit with a rheology that
+//! needs no hopper run (`--rheology chute`, the default: inclined-plane runs of the system's
+//! grains; or `paper`), mdot from Eq. 10 with the model's exit density; `--calibrate` fits
+//! the closure on a study, `--compare` measures every closure on one.
 
 use std::path::PathBuf;
 
@@ -11,6 +12,7 @@ use clap::Args;
 
 use super::SceneArgs;
 use super::theory::{MethodArg, MuIArgs, TheoryCommand, VariantArg};
+use crate::analysis::chute::ChuteRheologyTable;
 use crate::analysis::closure::{RheologySource, compare_closures};
 use crate::analysis::prediction::{
     ShiftLawCalibration, calibrate_shift_law, predict, predict_catalogue,
@@ -60,13 +62,23 @@ pub struct PredictArgs {
     /// this folder.
     #[arg(long, value_name = "DIR", requires = "compare")]
     pub figure: Option<PathBuf>,
-    /// Close the mu-I model at the exit (Eq. 18 with the paper's rheology, Eqs. 27-28)
-    /// instead of using Eq. 29: `shift_law` (zero stress at r1 - (c0 + c1 d_p + c2 r1),
-    /// constants from --calibration); mdot from Eq. 10 with the model's exit density.
+    /// Close the mu-I model at the exit (Eq. 18 with the rheology of --rheology) instead of
+    /// using Eq. 29: `shift_law` (zero stress at r1 - (c0 + c1 d_p + c2 r1), constants from
+    /// --calibration); mdot from Eq. 10 with the model's exit density.
     #[arg(long, value_parser = ["shift_law"])]
     pub closure: Option<String>,
-    /// Calibration of the closure (JSON of `predict --calibrate`); default: the built-in one,
-    /// fitted on the full-height study of the repository.
+    /// Rheology of --closure and --calibrate: `chute` (Eqs. 26-27 fitted to inclined-plane
+    /// runs of the system's grains, from --chute-rheology) or `paper` (Eqs. 27-28 with the
+    /// paper's constants for every system).
+    #[arg(long, value_parser = ["chute", "paper"], default_value = "chute")]
+    pub rheology: String,
+    /// The chute rheology (JSON of `hopper-fit rheology --chute DIR... --json`); default: the
+    /// built-in one, fitted to the repository's inclined-plane runs.
+    #[arg(long, value_name = "FILE")]
+    pub chute_rheology: Option<PathBuf>,
+    /// Calibration of the closure (JSON of `predict --calibrate`; its rheology is the one it
+    /// was made with); default: the built-in one of --rheology, fitted on the full-height
+    /// study of the repository.
     #[arg(long, value_name = "FILE", requires = "closure")]
     pub calibration: Option<PathBuf>,
     /// With --closure: every Table I system, beside Table II and, with --runs, the fitted A of
@@ -76,13 +88,13 @@ pub struct PredictArgs {
     /// With --closure --all: study folders whose fitted A the predictions are compared with.
     #[arg(long, value_name = "DIR", num_args = 1.., requires = "all")]
     pub runs: Vec<PathBuf>,
-    /// Fit the shift-law closure on the systems of these study folders with the paper's
-    /// rheology and print the calibration (JSON, for --calibration).
+    /// Fit the shift-law closure on the systems of these study folders with the rheology of
+    /// --rheology and print the calibration (JSON, for --calibration).
     #[arg(long, value_name = "DIR", num_args = 1..)]
     pub calibrate: Vec<PathBuf>,
 }
 
-fn load_study(dirs: &[PathBuf], progress: bool) -> Result<crate::analysis::Study> {
+pub(crate) fn load_study(dirs: &[PathBuf], progress: bool) -> Result<crate::analysis::Study> {
     analyse_studies(
         dirs,
         &StudyOptions {
@@ -97,6 +109,23 @@ fn load_study(dirs: &[PathBuf], progress: bool) -> Result<crate::analysis::Study
     )
 }
 
+/// The rheology source named by --rheology.
+fn rheology_source(p: &PredictArgs) -> RheologySource {
+    if p.rheology == "paper" {
+        RheologySource::Paper
+    } else {
+        RheologySource::Chute
+    }
+}
+
+/// The chute rheology of --chute-rheology, or the built-in one.
+fn chute_table(p: &PredictArgs) -> Result<ChuteRheologyTable> {
+    match &p.chute_rheology {
+        Some(path) => ChuteRheologyTable::load(path),
+        None => ChuteRheologyTable::default_table(),
+    }
+}
+
 /// Runs `predict`.
 pub fn run(p: PredictArgs) -> Result<()> {
     if !p.compare.is_empty() {
@@ -104,7 +133,12 @@ pub fn run(p: PredictArgs) -> Result<()> {
     }
     if !p.calibrate.is_empty() {
         let study = load_study(&p.calibrate, false)?;
-        let cal = calibrate_shift_law(&study, RheologySource::Paper, &ClosureOptions::default())?;
+        let cal = calibrate_shift_law(
+            &study,
+            rheology_source(&p),
+            &ClosureOptions::default(),
+            &chute_table(&p)?,
+        )?;
         println!("{}", serde_json::to_string_pretty(&cal)?);
         return Ok(());
     }
@@ -154,7 +188,7 @@ pub fn run(p: PredictArgs) -> Result<()> {
 /// `predict --compare DIR...`: every closure against every analysed system's fitted A.
 fn compare(p: &PredictArgs) -> Result<()> {
     let study = load_study(&p.compare, !p.json)?;
-    let cmp = compare_closures(&study, &ClosureOptions::default())?;
+    let cmp = compare_closures(&study, &ClosureOptions::default(), &chute_table(p)?)?;
     if let Some(dir) = &p.figure {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let formats = [Format::Png, Format::Svg];
@@ -223,22 +257,24 @@ fn compare(p: &PredictArgs) -> Result<()> {
 fn closed(p: &PredictArgs) -> Result<()> {
     let cal = match &p.calibration {
         Some(path) => ShiftLawCalibration::load(path)?,
-        None => ShiftLawCalibration::default_calibration()?,
+        None => ShiftLawCalibration::default_calibration(rheology_source(p))?,
     };
+    let chute = chute_table(p)?;
     let opts = ClosureOptions::default();
     if !p.all {
-        let pr = predict(&p.scene.resolve(None)?, &cal, &opts)?;
+        let pr = predict(&p.scene.resolve(None)?, &cal, &opts, &chute)?;
         if p.json {
             println!("{}", serde_json::to_string_pretty(&pr)?);
         } else {
             println!(
-                "{}: closure {} (shift {:.4} cm, r_e = {:.4} cm), {} rheology: A = {:.3} cm^2/s, \
-                 rho_exit = {:.4} g/cm^3, mdot = {:.3} g/s (Eq. 29: A = {:.3})",
+                "{}: closure {} (shift {:.4} cm, r_e = {:.4} cm), {} rheology ({}): A = {:.3} \
+                 cm^2/s, rho_exit = {:.4} g/cm^3, mdot = {:.3} g/s (Eq. 29: A = {:.3})",
                 pr.system,
                 pr.closure,
                 pr.shift_cm,
                 pr.r_e_cm,
                 pr.rheology_source.name(),
+                pr.rheology_note,
                 pr.a_predicted,
                 pr.rho_exit,
                 pr.mdot_g_per_s,
@@ -252,7 +288,7 @@ fn closed(p: &PredictArgs) -> Result<()> {
     } else {
         Some(load_study(&p.runs, false)?)
     };
-    let rows = predict_catalogue(&cal, study.as_ref(), &opts)?;
+    let rows = predict_catalogue(&cal, study.as_ref(), &opts, &chute)?;
     if p.json {
         println!("{}", serde_json::to_string_pretty(&rows)?);
         return Ok(());
@@ -278,8 +314,9 @@ fn closed(p: &PredictArgs) -> Result<()> {
         );
     }
     println!(
-        "\n* in the calibration ({} systems; leave-one-out on them: max |error| {:.1} %, RMS {:.1} %)",
+        "\n* in the calibration ({} systems, {} rheology; leave-one-out on them: max |error| {:.1} %, RMS {:.1} %)",
         cal.systems.len(),
+        cal.rheology_source.name(),
         100.0 * cal.loo_max_abs_error,
         100.0 * cal.loo_rms_error
     );

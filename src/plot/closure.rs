@@ -1,5 +1,5 @@
 //! The exit closures against the runs: A predicted (leave-one-out) against each run's fitted A,
-//! one panel per closure, both rheology sources in each, with Eq. 29 and Savage's Eq. 8 in a
+//! one panel per closure, every rheology source in each, with Eq. 29 and Savage's Eq. 8 in a
 //! panel of their own.
 
 use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, XyPanel};

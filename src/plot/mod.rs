@@ -7,6 +7,7 @@
 //! are in [`flow`], [`maps`], [`profiles`] and [`rheology`]; figures across systems in
 //! [`sweep`] and [`correlation`]; solver speed against error in [`work_precision`].
 
+pub mod chute_rheology;
 pub mod closure;
 pub mod correlation;
 pub mod files;

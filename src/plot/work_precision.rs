@@ -100,6 +100,31 @@ pub struct TheoryBench {
     pub rows: Vec<TheoryBenchRow>,
     /// Median time per Savage profile point, Eq. 11 (nanoseconds).
     pub savage_ns_per_point: f64,
+    /// A prediction of A without a run (`predict --closure shift_law`), when measured.
+    #[serde(default)]
+    pub prediction: Option<PredictionBench>,
+}
+
+/// The cost and the numerical error of one prediction of A (the closed mu-I model).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PredictionBench {
+    /// The system.
+    pub system: String,
+    /// The closure and its rheology source, e.g. `shift_law (chute)`.
+    pub closure: String,
+    /// Predicted A at the default tolerances (cm^2/s).
+    #[serde(rename = "A_predicted")]
+    pub a_predicted: f64,
+    /// Eq. 18 solves of one prediction.
+    pub solves: usize,
+    /// Median time of one prediction (ms).
+    pub time_ms: f64,
+    /// rtol of the Eq. 18 integration and relative tolerance of the root in A.
+    pub rtol_ode: f64,
+    /// Relative tolerance of the root in A (of the bracket's upper end).
+    pub rtol_a: f64,
+    /// |A - A_ref| / A_ref against a prediction with the integration at rtol 1e-12.
+    pub rel_error: f64,
 }
 
 impl TheoryBench {

@@ -12,7 +12,8 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::table_two::TableTwoFromRuns;
-use crate::analysis::prediction::{ShiftLawCalibration, predict};
+use crate::analysis::chute::ChuteRheologyTable;
+use crate::analysis::prediction::{DEFAULT_RHEOLOGY, ShiftLawCalibration, predict};
 use crate::analysis::{Estimate, Study, Summary};
 use crate::io::table::markdown;
 use crate::plot::work_precision::SettingPoint;
@@ -89,11 +90,14 @@ pub struct ReportPage<'a> {
     pub theory: TheoryTable,
 }
 
-/// The closed mu-I model's prediction for every system of `study` (its scene, the paper's
-/// rheology, the built-in shift-law calibration: no run used) beside the runs' A and mdot.
+/// The closed mu-I model's prediction for every system of `study` (its scene, the built-in
+/// chute rheology and shift-law calibration: no run used) beside the runs' A and mdot.
 pub fn prediction_table(study: &Study) -> String {
-    let Ok(cal) = ShiftLawCalibration::default_calibration() else {
-        return "The built-in calibration could not be read.\n".into();
+    let (Ok(cal), Ok(chute)) = (
+        ShiftLawCalibration::default_calibration(DEFAULT_RHEOLOGY),
+        ChuteRheologyTable::default_table(),
+    ) else {
+        return "The built-in calibration or chute rheology could not be read.\n".into();
     };
     let opts = ClosureOptions::default();
     let pct = |x: f64, y: Option<Estimate>| {
@@ -106,7 +110,7 @@ pub fn prediction_table(study: &Study) -> String {
         .iter()
         .map(|sys| {
             let s = &sys.analysis.summary;
-            match predict(&sys.scene, &cal, &opts) {
+            match predict(&sys.scene, &cal, &opts, &chute) {
                 Ok(p) => vec![
                     sys.name.clone(),
                     format!("{:.2}", p.a_predicted),
