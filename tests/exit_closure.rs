@@ -31,6 +31,25 @@ fn comparison() -> ClosureComparison {
     .unwrap()
 }
 
+/// The systems whose A `closure` with the rheology of `source` misses by more than 5 %.
+fn outside_five_percent<'a>(
+    cmp: &'a ClosureComparison,
+    closure: &str,
+    source: &str,
+) -> Vec<&'a str> {
+    let column = cmp
+        .columns
+        .iter()
+        .find(|c| c.closure == closure && c.rheology.name() == source)
+        .unwrap_or_else(|| panic!("no column {closure} ({source})"));
+    column
+        .rows
+        .iter()
+        .filter(|r| r.rel_error.unwrap().abs() > 0.05)
+        .map(|r| r.name.as_str())
+        .collect()
+}
+
 /// (closure, rheology source, max |error| %, RMS %), as docs/theory.md prints them.
 const DOCUMENTED: [(&str, &str, f64, f64); 5] = [
     ("shift_law", "hopper", 8.8, 2.5),
@@ -62,33 +81,10 @@ fn the_documented_closure_errors_of_the_full_height_study() {
         assert!((r - rms).abs() < 0.05, "{closure} ({source}): RMS {r:.2} %");
     }
     // With the run's own rheology, the shift law puts every system but mu_p = 0 (S10)
-    // within 5 % of its fitted A.
-    let shift = cmp
-        .columns
-        .iter()
-        .find(|c| c.closure == "shift_law" && c.rheology.name() == "hopper")
-        .unwrap();
-    let outside: Vec<&str> = shift
-        .rows
-        .iter()
-        .filter(|r| r.rel_error.unwrap().abs() > 0.05)
-        .map(|r| r.name.as_str())
-        .collect();
-    assert_eq!(outside, ["S10"]);
-    // The true prediction (the chute's rheology, the shift law left out one system at a
-    // time): every system within 5 % of its run but S12 (+5.3 %).
-    let chute = cmp
-        .columns
-        .iter()
-        .find(|c| c.closure == "shift_law" && c.rheology.name() == "chute")
-        .unwrap();
-    let outside: Vec<&str> = chute
-        .rows
-        .iter()
-        .filter(|r| r.rel_error.unwrap().abs() > 0.05)
-        .map(|r| r.name.as_str())
-        .collect();
-    assert_eq!(outside, ["S12"]);
+    // within 5 % of its fitted A; the true prediction (the chute's rheology, the shift law
+    // left out one system at a time) every system but S12 (+5.3 %).
+    assert_eq!(outside_five_percent(&cmp, "shift_law", "hopper"), ["S10"]);
+    assert_eq!(outside_five_percent(&cmp, "shift_law", "chute"), ["S12"]);
 
     // The parity figure of the same comparison: five closures and the Eq. 29 / Savage panel.
     let fig = hopper_fit::plot::closure::fig_closure_parity(&cmp).unwrap();
