@@ -308,8 +308,9 @@ impl ReportPage<'_> {
         );
         s.push_str(&summary_table(&systems));
         s.push_str(
-            "\n## A predicted without a run\n\nThe mu-I model (Eq. 18) with the paper's rheology \
-             (Eqs. 27-28), closed at the exit by the shift law of the built-in calibration \
+            "\n## A predicted without a run\n\nThe mu-I model (Eq. 18) with the rheology of \
+             each system's grains from inclined-plane runs (Eqs. 26-27, the built-in chute \
+             rheology), closed at the exit by the shift law of the built-in calibration \
              (`hopper-fit predict --closure shift_law`), against each run's fitted A and mdot; \
              mdot from Eq. 10 with the model's exit density; Eq. 29 beside it.\n\n",
         );
