@@ -76,6 +76,11 @@ pub fn bulk_points(points: &[RheologyPoint]) -> &[RheologyPoint] {
 /// rounds kn (S31's is 1.0001 times the base case's scaled by d_p^2).
 pub const SAME_STIFFNESS: f64 = 0.01;
 
+/// Whether two dimensionless stiffnesses are those of one kind of grain ([`SAME_STIFFNESS`]).
+pub fn same_stiffness(a: f64, b: f64) -> bool {
+    (a / b).ln().abs() <= SAME_STIFFNESS
+}
+
 /// Eqs. 26-27 fitted to the inclined-plane runs of one kind of grain at several angles (the
 /// paper's Fig. 9 dashed lines, here with the linear laws the mu-I model uses): every run's
 /// [`bulk_points`] with I > [`I_MIN`], pooled. A run below the angle where the layer flows
@@ -169,7 +174,6 @@ pub fn fit_chute_rheology(dirs: &[PathBuf]) -> Result<Vec<ChuteRheology>> {
         )
     };
     let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1e-12);
-    let same_stiffness = |a: f64, b: f64| (a / b).ln().abs() <= SAME_STIFFNESS;
     let mut kinds: Vec<(f64, f64)> = Vec::new();
     for (scene, _, _) in &runs {
         let k = kind(scene);

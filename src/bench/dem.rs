@@ -215,7 +215,9 @@ fn native_rate(
     pool.install(|| -> Result<(f64, NativeProfile)> {
         let mut e = engine_for(scene, layout, p.clone())?;
         e.set_wall_enabled(PLATE, true);
-        let (rebuilds, refreshes, times) = (e.rebuilds, e.near_refreshes, e.phase_times);
+        // The engine's set-up is not part of the measurement.
+        let (rebuilds, refreshes) = (e.rebuilds, e.near_refreshes);
+        e.phase_times = PhaseTimes::default();
         let start = Instant::now();
         let mut particle_steps = 0.0;
         for _ in 0..steps {
@@ -224,20 +226,13 @@ fn native_rate(
         }
         let rate = particle_steps / start.elapsed().as_secs_f64();
         let per_grain = |x: usize| x as f64 / e.len().max(1) as f64;
-        let t = e.phase_times;
         let profile = NativeProfile {
             verlet_entries_per_grain: per_grain(e.neighbor_entries()),
             near_entries_per_grain: per_grain(e.near_entries()),
             contacts_per_grain: per_grain(e.contacts().len()),
             rebuilds: e.rebuilds - rebuilds,
             near_refreshes: e.near_refreshes - refreshes,
-            phase_seconds: PhaseTimes {
-                integrate_first: t.integrate_first - times.integrate_first,
-                neighbor: t.neighbor - times.neighbor,
-                pairs: t.pairs - times.pairs,
-                walls_and_gravity: t.walls_and_gravity - times.walls_and_gravity,
-                integrate_second: t.integrate_second - times.integrate_second,
-            },
+            phase_seconds: e.phase_times,
         };
         Ok((rate, profile))
     })

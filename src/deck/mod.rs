@@ -130,10 +130,7 @@ mod tests {
     /// variable, which LAMMPS refuses ("Invalid thermo keyword 'hooke'").
     #[test]
     fn text_variables_are_string_style_in_both_decks() {
-        let s = system("S2").unwrap().at_scale(Scale::Tiny);
-        let wedge = WedgeParams::from_scene(&s).unwrap().render(&s.name);
-        let c = ChuteScene::paper(22.0, 0.1);
-        let chute = ChuteParams::from_scene(&c).unwrap().render(&c.name);
+        let [wedge, chute] = rendered_params();
         for params in [wedge, chute] {
             for line in params.lines().filter(|l| l.contains('"')) {
                 assert_eq!(line.split_whitespace().nth(2), Some("string"), "{line}");
@@ -142,12 +139,19 @@ mod tests {
         }
     }
 
+    /// params.in of S2's tiny wedge and of the paper's chute at 22 deg.
+    fn rendered_params() -> [String; 2] {
+        let s = system("S2").unwrap().at_scale(Scale::Tiny);
+        let c = ChuteScene::paper(22.0, 0.1);
+        [
+            WedgeParams::from_scene(&s).unwrap().render(&s.name),
+            ChuteParams::from_scene(&c).unwrap().render(&c.name),
+        ]
+    }
+
     #[test]
     fn every_variable_the_decks_use_is_rendered() {
-        let s = system("S2").unwrap().at_scale(Scale::Tiny);
-        let wedge = WedgeParams::from_scene(&s).unwrap().render(&s.name);
-        let c = ChuteScene::paper(22.0, 0.1);
-        let chute = ChuteParams::from_scene(&c).unwrap().render(&c.name);
+        let [wedge, chute] = rendered_params();
         for (params, deck) in [(wedge, WEDGE_IN), (chute, CHUTE_IN)] {
             let files = [params.as_str(), deck, CONTACT_IN, WEDGE_PHYSICS_IN];
             let defined: Vec<&str> = files

@@ -6,7 +6,7 @@
 use super::spec::{Axis, Figure, LegendAt, Mark, Panel, Series, XyPanel};
 use super::{Made, skip};
 use crate::analysis::Study;
-use crate::analysis::chute::{ChuteRheologyTable, SAME_STIFFNESS, dimensionless_stiffness};
+use crate::analysis::chute::{ChuteRheologyTable, dimensionless_stiffness, same_stiffness};
 
 /// The figure's file name.
 pub const NAME: &str = "fig_chute_rheology";
@@ -66,7 +66,7 @@ pub fn fig_chute_rheology(table: &ChuteRheologyTable, study: Option<&Study>) -> 
             .filter(|s| {
                 let (c, p) = (&s.scene.contact, &s.scene.particles);
                 let k = dimensionless_stiffness(c.kn, p.rho_p, s.scene.g, p.d_p);
-                (k / stiffness).ln().abs() <= SAME_STIFFNESS
+                same_stiffness(k, stiffness)
             })
             .filter_map(|s| Some((s.scene.contact.mu_p, pick(&s.analysis.summary)?)))
             .unzip();
