@@ -4,7 +4,10 @@
 //! down a frictional wall, and refusal of under-resolved or overlapping setups.
 
 use hopper_fit::dem::contact::PairLaw;
-use hopper_fit::dem::{BodyForce, DemError, Domain, Engine, EngineConfig, Particles, PlaneWall};
+use hopper_fit::dem::{
+    BodyForce, DEEP_OVERLAP_FRACTION, DemError, Domain, Engine, EngineConfig, MAX_OVERLAP_FRACTION,
+    Particles, PlaneWall,
+};
 use hopper_fit::scene::{ContactParams, WallParams, system};
 
 const RHO: f64 = 2.5;
@@ -414,8 +417,9 @@ fn overlapping_packings_and_under_resolved_impacts_are_detected() {
         "{err}"
     );
 
-    // A soft contact (kn / 1000, dt still t_col / 50) hit at 3 m/s overlaps by far more than
-    // 10 % of the radius: the run stops with a message instead of passing grains through.
+    // A soft contact (kn / 1000, dt still t_col / 50) hit at 3 m/s would overlap by more than
+    // a diameter: past half a radius the run stops with a message instead of passing grains
+    // through one another.
     let soft = ContactParams {
         kn: c.kn / 1000.0,
         kt: c.kt / 1000.0,
@@ -428,6 +432,48 @@ fn overlapping_packings_and_under_resolved_impacts_are_detected() {
     p.push(2, [0.0, 0.0, 0.0505], [0.0, 0.0, -300.0], 0.5 * D, mass(D));
     let mut e = Engine::new(config(&soft, dt, vec![], BodyForce::None, open_domain()), p).unwrap();
     let err = e.run(10_000).unwrap_err();
-    assert!(matches!(err, DemError::Overlap { .. }), "{err}");
+    assert!(
+        matches!(err, DemError::Overlap { limit, .. } if limit == MAX_OVERLAP_FRACTION),
+        "{err}"
+    );
     assert!(err.to_string().contains("overlap"), "{err}");
+}
+
+/// S10 at full height stopped when the orifice plate closed: a frictionless grain arriving at
+/// the plate at exit speed overlapped it by 0.101 of its radius, under a limit of 0.1 meant
+/// for unresolved steps. At Table I's stiffness and t_col / 15 such an impact is resolved: it
+/// runs to its rebound, and the engine records how deep it went.
+#[test]
+fn a_fast_grain_hitting_the_closed_plate_is_resolved_and_recorded_not_refused() {
+    let s10 = system("S10").unwrap();
+    let m = mass(D);
+    // The full-height study's step: Table I's t_col / 50 taken 50 / 15 times larger.
+    let dt = s10.dt * 50.0 / 15.0;
+    let wall = PlaneWall::smooth([0.0; 3], [0.0, 0.0, 1.0], &s10.wall, dt);
+    let v0 = 250.0;
+    let mut p = Particles::default();
+    p.push(1, [0.0, 0.0, 0.051], [0.0, 0.0, -v0], 0.5 * D, m);
+    let mut e = Engine::new(
+        config(&s10.contact, dt, vec![wall], BodyForce::None, open_domain()),
+        p,
+    )
+    .unwrap();
+    assert!(e.deepest_overlap.is_none());
+    while e.particles.vel[0][2] < 0.0 || e.particles.pos[0][2] < 0.5 * D {
+        e.step().unwrap();
+    }
+    let deep = e.deepest_overlap.clone().expect("a deep contact recorded");
+    // Undamped, the deepest overlap is v0 sqrt(m / kn); the dashpot takes a little off it.
+    let undamped = v0 * (m / s10.wall.kn).sqrt() / (0.5 * D);
+    assert!(
+        deep.fraction > DEEP_OVERLAP_FRACTION && deep.fraction < undamped,
+        "{deep:?} against the undamped {undamped}"
+    );
+    assert!(
+        deep.fraction > 0.8 * undamped,
+        "{deep:?} against {undamped}"
+    );
+    assert_eq!((deep.particle, deep.partner.as_str()), (1, "wall 0"));
+    let e_wall = e.particles.vel[0][2] / v0;
+    assert!((e_wall - 0.88).abs() < 0.02, "restitution {e_wall}");
 }

@@ -23,7 +23,7 @@ use rand_pcg::Pcg64;
 
 use super::body_force::BodyForce;
 use super::contact::PairLaw;
-use super::engine::{Engine, EngineConfig};
+use super::engine::{DeepOverlap, Engine, EngineConfig};
 use super::error::DemError;
 use super::neighbor::Domain;
 use super::output::{add_stress_columns, io_err, write_dump_custom, write_gz_file};
@@ -242,6 +242,8 @@ pub struct ChuteSummary {
     pub wall_seconds: f64,
     /// True when stopped by the caller (Ctrl-C) before the end.
     pub interrupted: bool,
+    /// The deepest contact beyond a tenth of a radius, if the run had one.
+    pub deepest_overlap: Option<DeepOverlap>,
 }
 
 /// A chute run: the scene, its engine and where its files go (none: in memory only).
@@ -360,6 +362,7 @@ impl<'a> ChuteRun<'a> {
             particle_steps: self.engine.step as f64 * n_all as f64,
             wall_seconds: start.elapsed().as_secs_f64(),
             interrupted,
+            deepest_overlap: self.engine.deepest_overlap.clone(),
         })
     }
 }

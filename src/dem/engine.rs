@@ -12,7 +12,7 @@ use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
 use super::integrator::{final_integrate, initial_integrate};
 use super::neighbor::{Domain, NEAR_SKIN_FRACTION, NeighborList};
-use super::pair_pass::{BlockPass, MAX_OVERLAP_FRACTION, Worst, worse};
+use super::pair_pass::{BlockPass, DEEP_OVERLAP_FRACTION, MAX_OVERLAP_FRACTION, Worst, worse};
 use super::state::{Particles, add_assign, sub_assign, sub_scaled};
 use super::walls::{PlaneWall, WallContact};
 use crate::frame::{ParticleFrame, SimBox};
@@ -37,6 +37,22 @@ pub struct EngineConfig {
     pub domain: Domain,
     /// Verlet skin (cm).
     pub skin: f64,
+}
+
+/// The deepest contact a run has had beyond [`DEEP_OVERLAP_FRACTION`] of a radius: kept so that
+/// a run that went on (below [`MAX_OVERLAP_FRACTION`]) still says it had one.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct DeepOverlap {
+    /// Overlap divided by the smaller radius.
+    pub fraction: f64,
+    /// Step of the force pass that found it.
+    pub step: u64,
+    /// Simulated time then (s).
+    pub time_s: f64,
+    /// Id of the particle.
+    pub particle: u64,
+    /// The partner: `particle <id>` or `wall <index>`.
+    pub partner: String,
 }
 
 /// Wall-clock seconds spent in each stage of [`Engine::step`] since the engine was made: where
@@ -86,6 +102,8 @@ pub struct Engine {
     near_skin: f64,
     /// Time spent in each stage of a step.
     pub phase_times: PhaseTimes,
+    /// The deepest contact so far beyond [`DEEP_OVERLAP_FRACTION`] of a radius, if any.
+    pub deepest_overlap: Option<DeepOverlap>,
     /// Per-entry pair force on the owner (dyn), scratch of the force pass.
     pair_force: Vec<[f64; 3]>,
     /// Per-entry torque lever (dyn), scratch of the force pass.
@@ -173,6 +191,7 @@ impl Engine {
             near_refreshes: 0,
             near_skin,
             phase_times: PhaseTimes::default(),
+            deepest_overlap: None,
             pair_force: Vec::new(),
             pair_lever: Vec::new(),
             near_walls: Vec::new(),
@@ -404,7 +423,7 @@ impl Engine {
     /// adds walls and gravity. The blocks do not depend on the thread count and each sum runs
     /// in a fixed order, so neither does the result.
     fn compute_forces(&mut self, update: bool) -> Result<(), DemError> {
-        match (self.list.history.is_empty(), update, self.any_fixed) {
+        let worst = match (self.list.history.is_empty(), update, self.any_fixed) {
             (false, true, false) => self.compute_forces_with::<true, true, false>(),
             (false, false, false) => self.compute_forces_with::<true, false, false>(),
             (true, true, false) => self.compute_forces_with::<false, true, false>(),
@@ -413,7 +432,45 @@ impl Engine {
             (false, false, true) => self.compute_forces_with::<true, false, true>(),
             (true, true, true) => self.compute_forces_with::<false, true, true>(),
             (true, false, true) => self.compute_forces_with::<false, false, true>(),
+        };
+        if worst.0 <= DEEP_OVERLAP_FRACTION {
+            return Ok(());
         }
+        let deep = DeepOverlap {
+            fraction: worst.0,
+            step: self.step,
+            time_s: self.time,
+            particle: worst.1,
+            partner: if worst.2 < 0 {
+                format!("wall {}", -worst.2 - 1)
+            } else {
+                format!("particle {}", worst.2)
+            },
+        };
+        // The setup pass (no history update) sees the packing as given: a deep contact there
+        // is an overlapping packing, not an impact.
+        let limit = if update {
+            MAX_OVERLAP_FRACTION
+        } else {
+            DEEP_OVERLAP_FRACTION
+        };
+        if deep.fraction > limit {
+            return Err(DemError::Overlap {
+                step: deep.step,
+                id_i: deep.particle,
+                partner: deep.partner,
+                fraction: deep.fraction,
+                limit,
+            });
+        }
+        if self
+            .deepest_overlap
+            .as_ref()
+            .is_none_or(|d| deep.fraction > d.fraction)
+        {
+            self.deepest_overlap = Some(deep);
+        }
+        Ok(())
     }
 
     /// [`Self::compute_forces`] with the history (`HIST`), its update (`UPDATE`) and the
@@ -421,7 +478,7 @@ impl Engine {
     /// carries no branch on them.
     fn compute_forces_with<const HIST: bool, const UPDATE: bool, const FIXED: bool>(
         &mut self,
-    ) -> Result<(), DemError> {
+    ) -> Worst {
         let n = self.len();
         let p = &mut self.particles;
         let list = &mut self.list;
@@ -561,21 +618,7 @@ impl Engine {
             .reduce(|| (0.0, 0, 0), worse);
         self.phase_times.pairs += (paired - start).as_secs_f64();
         self.phase_times.walls_and_gravity += paired.elapsed().as_secs_f64();
-        let worst = worse(worst_pairs, worst_walls);
-        if worst.0 > MAX_OVERLAP_FRACTION {
-            return Err(DemError::Overlap {
-                step: self.step,
-                id_i: worst.1,
-                partner: if worst.2 < 0 {
-                    format!("wall {}", -worst.2 - 1)
-                } else {
-                    format!("particle {}", worst.2)
-                },
-                fraction: worst.0,
-                limit: MAX_OVERLAP_FRACTION,
-            });
-        }
-        Ok(())
+        worse(worst_pairs, worst_walls)
     }
 
     /// The touching pairs now, each once, with normal and tangential force on the first

@@ -19,7 +19,7 @@ pub enum DemError {
         min_steps: f64,
     },
     /// Two grains (or a grain and a wall) overlap by more than the allowed fraction of a radius:
-    /// the contact is under-resolved or the packing was created overlapping.
+    /// the packing was created overlapping, or grains pass through one another.
     #[error(
         "step {step}: overlap of {fraction:.3} of the smaller radius between particle {id_i} and \
          {partner} exceeds the limit {limit} (stiffness too low, time step too large, or an \
@@ -34,7 +34,8 @@ pub enum DemError {
         partner: String,
         /// Overlap divided by the smaller radius.
         fraction: f64,
-        /// The limit ([`crate::dem::MAX_OVERLAP_FRACTION`]).
+        /// The limit: [`crate::dem::DEEP_OVERLAP_FRACTION`] for the packing a run starts from,
+        /// [`crate::dem::MAX_OVERLAP_FRACTION`] while it runs.
         limit: f64,
     },
     /// A particle left the simulation domain or its state became non-finite.

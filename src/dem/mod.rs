@@ -37,11 +37,13 @@ pub use body_force::BodyForce;
 pub use chute::{ChuteRun, ChuteSummary};
 pub use contact::{ContactRecord, PairLaw};
 pub use data_file::{DataFile, read_data_file, write_data_file};
-pub use engine::{Engine, EngineConfig, MAX_WALLS, MIN_STEPS_PER_COLLISION, PhaseTimes};
+pub use engine::{
+    DeepOverlap, Engine, EngineConfig, MAX_WALLS, MIN_STEPS_PER_COLLISION, PhaseTimes,
+};
 pub use error::DemError;
 pub use neighbor::Domain;
 pub use output::{DumpSink, FrameSink, MemorySink, NullSink};
-pub use pair_pass::MAX_OVERLAP_FRACTION;
+pub use pair_pass::{DEEP_OVERLAP_FRACTION, MAX_OVERLAP_FRACTION};
 pub use phase::Phase;
 pub use run_folder::simulate;
 pub use state::Particles;

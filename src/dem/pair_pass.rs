@@ -15,9 +15,19 @@ use super::lanes::Lanes;
 use super::neighbor::NO_SHIFT;
 use super::state::{add_assign, sub_assign, sub_scaled};
 
-/// Largest overlap, as a fraction of the smaller radius, before a run is stopped as
-/// under-resolved. Silbert L3 beds 100 grains deep overlap by about 1e-3 of a radius.
-pub const MAX_OVERLAP_FRACTION: f64 = 0.1;
+/// Overlap, as a fraction of the smaller radius, from which a contact is deep: the engine
+/// records the deepest one ([`crate::dem::Engine::deepest_overlap`]) and refuses an initial
+/// packing that has one. Silbert L3 beds 100 grains deep overlap by about 1e-3 of a radius.
+pub const DEEP_OVERLAP_FRACTION: f64 = 0.1;
+
+/// Overlap, as a fraction of the smaller radius, at which a running simulation stops. A
+/// resolved impact (the time step is checked against t_col) overlaps at most
+/// v_n sqrt(m_eff / k_n) whatever the step, so a deep contact in a running simulation is a
+/// fast impact on a soft contact, not an integration error: at Table I's stiffness a grain
+/// falling onto the orifice plate as it closes reaches 0.1 of its radius at about 2 m/s. At
+/// half a radius the grains are passing through one another and the soft-sphere model no
+/// longer describes them.
+pub const MAX_OVERLAP_FRACTION: f64 = 0.5;
 
 /// The worst overlap found in a force pass: (fraction, id, partner), partner < 0 for a wall.
 pub(crate) type Worst = (f64, u64, i64);
@@ -319,7 +329,7 @@ impl Out<'_> {
 }
 
 /// The contact law on the staged contacts, a register of `S` at a time; returns the deepest
-/// overlap beyond [`MAX_OVERLAP_FRACTION`] among them (ids from `ids`, the block starting at
+/// overlap beyond [`DEEP_OVERLAP_FRACTION`] among them (ids from `ids`, the block starting at
 /// particle `base_i`).
 #[inline(always)]
 fn run_law<S: Simd, const HIST: bool, const UPDATE: bool, const FIXED: bool>(
@@ -333,18 +343,18 @@ fn run_law<S: Simd, const HIST: bool, const UPDATE: bool, const FIXED: bool>(
     let lanes = |a: &[f64; STAGE], c: usize| Lanes(simd, S::as_simd_f64s(a).0[c]);
     let vec3 =
         |a: &[[f64; STAGE]; 3], c: usize| [lanes(&a[0], c), lanes(&a[1], c), lanes(&a[2], c)];
-    let max_overlap = Lanes::splat(simd, MAX_OVERLAP_FRACTION);
+    let deep_overlap = Lanes::splat(simd, DEEP_OVERLAP_FRACTION);
     for c in 0..st.len.div_ceil(S::F64_LANES) {
         let (rsq, radi, radj) = (lanes(&st.rsq, c), lanes(&st.radi, c), lanes(&st.radj, c));
-        // Only overlaps beyond the limit need their size (a square root and a division).
+        // Only deep overlaps need their size (a square root and a division).
         let radsum = radi + radj;
-        let deep = radsum - max_overlap * radi.min(radj);
+        let deep = radsum - deep_overlap * radi.min(radj);
         if (deep * deep).gt(rsq).any() {
             let first = c * S::F64_LANES;
             for n in first..(first + S::F64_LANES).min(st.len) {
                 let (rsum, rmin) = (st.radi[n] + st.radj[n], st.radi[n].min(st.radj[n]));
                 let frac = (rsum - st.rsq[n].sqrt()) / rmin;
-                if frac > MAX_OVERLAP_FRACTION {
+                if frac > DEEP_OVERLAP_FRACTION {
                     let i = base_i + st.i_local[n] as usize;
                     worst = worse(worst, (frac, ids[i], ids[st.j[n] as usize] as i64));
                 }

@@ -16,7 +16,7 @@ use rand_pcg::Pcg64;
 
 use super::body_force::BodyForce;
 use super::contact::PairLaw;
-use super::engine::{Engine, EngineConfig};
+use super::engine::{DeepOverlap, Engine, EngineConfig};
 use super::error::DemError;
 use super::neighbor::Domain;
 use super::output::{CountRecord, FrameSink, add_stress_columns};
@@ -246,6 +246,9 @@ pub struct WedgeSummary {
     pub wall_seconds: f64,
     /// True when stopped by the caller (Ctrl-C) before the end.
     pub interrupted: bool,
+    /// The deepest contact beyond a tenth of a radius, if the run had one (the orifice plate
+    /// closing under fast grains, for example).
+    pub deepest_overlap: Option<DeepOverlap>,
 }
 
 /// A wedge run in progress.
@@ -404,6 +407,7 @@ impl<'a> WedgeRun<'a> {
             particle_steps: 0.0,
             wall_seconds: 0.0,
             interrupted: false,
+            deepest_overlap: None,
         };
         let done = 'protocol: {
             self.phase = Phase::FillSettle;
@@ -485,6 +489,7 @@ impl<'a> WedgeRun<'a> {
         summary.particle_steps = self.particle_steps;
         summary.wall_seconds = self.started.elapsed().as_secs_f64();
         summary.interrupted = !done;
+        summary.deepest_overlap = self.engine.deepest_overlap.clone();
         Ok(summary)
     }
 }
