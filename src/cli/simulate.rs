@@ -4,6 +4,7 @@
 //! chute deck writes them, summary.json, and the mu(I) points read back from profile.txt).
 
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
@@ -41,10 +42,28 @@ pub struct SimulateArgs {
     /// Inclination nu of the chute in degrees (paper: 19.5 to 24).
     #[arg(long, requires = "chute")]
     pub angle: Option<f64>,
+    /// Continue the stopped run in --out from its restart file (OUT/restart.msgpack) instead
+    /// of starting one: the scene is the one saved there, and the steps that follow are the
+    /// ones the run would have taken without the stop.
+    #[arg(long, conflicts_with_all = ["chute", "force"])]
+    pub resume: bool,
+    /// Minutes of wall time between two restart files of a wedge run (one is also written on
+    /// Ctrl-C; the file is removed when the run completes); 0: only on Ctrl-C.
+    #[arg(long, default_value_t = 10.0)]
+    pub restart_minutes: f64,
 }
 
 /// Refuses a non-empty folder unless `force`.
 pub(crate) fn prepare_out_dir(out: &Path, force: bool) -> Result<()> {
+    if !force && crate::dem::can_resume(out) {
+        bail!(
+            "{} holds a stopped run ({}): continue it with `hopper-fit simulate --out {} \
+             --resume`, or pass --force to start over",
+            out.display(),
+            crate::dem::RESTART_FILE_NAME,
+            out.display()
+        );
+    }
     if out.exists() {
         let non_empty = std::fs::read_dir(out)
             .with_context(|| format!("reading {}", out.display()))?
@@ -133,8 +152,32 @@ pub fn run(a: SimulateArgs) -> Result<()> {
     if a.chute {
         return run_chute(a);
     }
-    let scene = a.scene.resolve(None)?;
-    prepare_out_dir(&a.out, a.force)?;
+    if !(a.restart_minutes >= 0.0 && a.restart_minutes.is_finite()) {
+        bail!(
+            "--restart-minutes {}: expected a number of minutes >= 0",
+            a.restart_minutes
+        );
+    }
+    let every = if a.restart_minutes > 0.0 {
+        Duration::from_secs_f64(a.restart_minutes * 60.0)
+    } else {
+        Duration::MAX
+    };
+    if a.resume {
+        if a.scene.selection() != crate::scene::SceneSelection::default() {
+            bail!("--resume takes the scene saved in the restart file: drop the scene options");
+        }
+        if !crate::dem::can_resume(&a.out) {
+            bail!(
+                "{}: no {} to continue from (a run writes it every --restart-minutes and when \
+                 stopped with Ctrl-C, and removes it when it completes)",
+                a.out.display(),
+                crate::dem::RESTART_FILE_NAME
+            );
+        }
+    } else {
+        prepare_out_dir(&a.out, a.force)?;
+    }
     let stop = ctrl_c_flag()?;
     let pool = thread_pool(a.threads)?;
     let bar = step_bar(a.quiet)?;
@@ -143,7 +186,13 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         bar.set_position(p.step);
         bar.set_message(p.message());
     };
-    let summary = crate::dem::simulate(&scene, &a.out, &pool, &stop, &mut on_progress)?;
+    let summary = if a.resume {
+        crate::dem::resume(&a.out, &pool, &stop, &mut on_progress, every)?
+    } else {
+        let scene = a.scene.resolve(None)?;
+        crate::dem::simulate_with_restarts(&scene, &a.out, &pool, &stop, &mut on_progress, every)?
+    };
+    let scene = crate::scene::HopperScene::load(&a.out.join("scene.toml"))?;
     bar.finish_and_clear();
     println!(
         "{}: {} steps ({:.4} s simulated) in {:.1} s wall, {:.3e} particle-steps/s; \
@@ -160,7 +209,11 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         a.out.display()
     );
     if summary.interrupted {
-        println!("interrupted: the files written so far are complete");
+        println!(
+            "interrupted: the files written so far are complete; continue with \
+             `hopper-fit simulate --out {} --resume`",
+            a.out.display()
+        );
         return Ok(());
     }
     if a.analyze {

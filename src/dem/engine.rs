@@ -41,7 +41,7 @@ pub struct EngineConfig {
 
 /// The deepest contact a run has had beyond [`DEEP_OVERLAP_FRACTION`] of a radius: kept so that
 /// a run that went on (below [`MAX_OVERLAP_FRACTION`]) still says it had one.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DeepOverlap {
     /// Overlap divided by the smaller radius.
     pub fraction: f64,
@@ -80,6 +80,88 @@ impl PhaseTimes {
             + self.walls_and_gravity
             + self.integrate_second
     }
+}
+
+/// The state of an [`Engine`] beyond its configuration ([`Engine::state`]), as a restart
+/// file keeps it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EngineState {
+    /// The grains, in the engine's order.
+    pub particles: Particles,
+    /// The Verlet and near lists with the pair histories.
+    pub list: NeighborList,
+    /// Steps taken.
+    pub step: u64,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Neighbour-list builds so far.
+    pub rebuilds: u64,
+    /// Near-list refreshes so far.
+    pub near_refreshes: u64,
+    /// Skin of the near list (cm).
+    pub near_skin: f64,
+    /// The deepest contact so far beyond [`DEEP_OVERLAP_FRACTION`].
+    pub deepest_overlap: Option<DeepOverlap>,
+    /// Per grain, the walls within reach since the last build (bit per wall).
+    pub near_walls: Vec<u64>,
+    /// Which walls are on (the orifice plate is switched).
+    pub walls_enabled: Vec<bool>,
+}
+
+/// Checks the time step against the stiffest contact (pair or wall) and the rest of the
+/// configuration, gives the walls the pair law's time step, and returns each wall's slot
+/// among a grain's wall histories (the frictional ones have one).
+fn check_config(
+    config: &mut EngineConfig,
+    particles: &Particles,
+) -> Result<Vec<Option<usize>>, DemError> {
+    let law = config.law;
+    for w in &mut config.walls {
+        w.law.dt = law.dt;
+    }
+    if !(law.dt > 0.0 && law.dt.is_finite()) {
+        return Err(DemError::Invalid(format!(
+            "time step {} s is not positive",
+            law.dt
+        )));
+    }
+    if config.skin.is_nan() || config.skin <= 0.0 {
+        return Err(DemError::Invalid(format!(
+            "skin {} cm is not positive",
+            config.skin
+        )));
+    }
+    if config.walls.len() > MAX_WALLS {
+        return Err(DemError::Invalid(format!(
+            "{} walls; the engine handles at most {MAX_WALLS}",
+            config.walls.len()
+        )));
+    }
+    if !particles.is_empty() {
+        let m = particles.min_mass();
+        let mut t_col = half_period(law.kn, law.gamma_n, 0.5 * m);
+        for w in &config.walls {
+            t_col = t_col.min(half_period(w.law.kn, w.law.gamma_n, m));
+        }
+        if law.dt > t_col / MIN_STEPS_PER_COLLISION {
+            return Err(DemError::TimeStepTooLarge {
+                dt: law.dt,
+                t_col,
+                min_steps: MIN_STEPS_PER_COLLISION,
+            });
+        }
+    }
+    let mut slots = 0;
+    Ok(config
+        .walls
+        .iter()
+        .map(|w| {
+            w.needs_history().then(|| {
+                slots += 1;
+                slots - 1
+            })
+        })
+        .collect())
 }
 
 /// A running simulation.
@@ -123,60 +205,14 @@ impl Engine {
     /// Checks the time step against the stiffest contact, builds the neighbour list and
     /// evaluates the initial forces (without advancing the history, as LAMMPS's setup).
     pub fn new(mut config: EngineConfig, particles: Particles) -> Result<Self, DemError> {
-        let law = config.law;
-        for w in &mut config.walls {
-            w.law.dt = law.dt;
-        }
-        if !(law.dt > 0.0 && law.dt.is_finite()) {
-            return Err(DemError::Invalid(format!(
-                "time step {} s is not positive",
-                law.dt
-            )));
-        }
-        if config.skin.is_nan() || config.skin <= 0.0 {
-            return Err(DemError::Invalid(format!(
-                "skin {} cm is not positive",
-                config.skin
-            )));
-        }
-        if config.walls.len() > MAX_WALLS {
-            return Err(DemError::Invalid(format!(
-                "{} walls; the engine handles at most {MAX_WALLS}",
-                config.walls.len()
-            )));
-        }
-        if !particles.is_empty() {
-            let m = particles.min_mass();
-            let mut t_col = half_period(law.kn, law.gamma_n, 0.5 * m);
-            for w in &config.walls {
-                t_col = t_col.min(half_period(w.law.kn, w.law.gamma_n, m));
-            }
-            if law.dt > t_col / MIN_STEPS_PER_COLLISION {
-                return Err(DemError::TimeStepTooLarge {
-                    dt: law.dt,
-                    t_col,
-                    min_steps: MIN_STEPS_PER_COLLISION,
-                });
-            }
-        }
         let mut particles = particles;
-        let mut slots = 0;
-        let wall_slot: Vec<Option<usize>> = config
-            .walls
-            .iter()
-            .map(|w| {
-                w.needs_history().then(|| {
-                    slots += 1;
-                    slots - 1
-                })
-            })
-            .collect();
-        particles.set_wall_slots(slots);
+        let wall_slot = check_config(&mut config, &particles)?;
+        particles.set_wall_slots(wall_slot.iter().flatten().count());
         let list = NeighborList::build(
             &mut particles,
             &config.domain,
             config.skin,
-            law.needs_history(),
+            config.law.needs_history(),
             None,
             0,
         )?;
@@ -203,6 +239,71 @@ impl Engine {
         e.near_walls = e.wall_candidates();
         e.refresh_near();
         e.compute_forces(false)?;
+        Ok(e)
+    }
+
+    /// Everything the engine has that its configuration does not give, for a restart file:
+    /// an engine made again from it ([`Engine::from_state`]) takes the same steps, bit for bit.
+    pub fn state(&self) -> EngineState {
+        EngineState {
+            particles: self.particles.clone(),
+            list: self.list.clone(),
+            step: self.step,
+            time: self.time,
+            rebuilds: self.rebuilds,
+            near_refreshes: self.near_refreshes,
+            near_skin: self.near_skin,
+            deepest_overlap: self.deepest_overlap.clone(),
+            near_walls: self.near_walls.clone(),
+            walls_enabled: self.config.walls.iter().map(|w| w.enabled).collect(),
+        }
+    }
+
+    /// The engine of `config` in a state saved by [`Engine::state`] (the configuration must
+    /// be the one it was saved with: the same scene): the lists, histories and forces are
+    /// taken as they were, so the next step is the one the saved engine would have taken.
+    pub fn from_state(mut config: EngineConfig, state: EngineState) -> Result<Self, DemError> {
+        let wall_slot = check_config(&mut config, &state.particles)?;
+        let n = state.particles.len();
+        let slots = wall_slot.iter().flatten().count();
+        let consistent = state.walls_enabled.len() == config.walls.len()
+            && state.particles.wall_slots == slots
+            && state.list.offsets.len() == n + 1
+            && state.list.near_offsets.len() == n + 1
+            && state.near_walls.len() == n;
+        if !consistent {
+            return Err(DemError::Invalid(format!(
+                "the saved state ({n} grains, {} walls, {} frictional) does not fit this \
+                 configuration ({} walls, {slots} frictional)",
+                state.walls_enabled.len(),
+                state.particles.wall_slots,
+                config.walls.len()
+            )));
+        }
+        for (w, &on) in config.walls.iter_mut().zip(&state.walls_enabled) {
+            w.enabled = on;
+        }
+        let entries = state.list.entries();
+        let mut e = Self {
+            config,
+            particles: state.particles,
+            list: state.list,
+            step: state.step,
+            time: state.time,
+            rebuilds: state.rebuilds,
+            near_refreshes: state.near_refreshes,
+            near_skin: state.near_skin,
+            phase_times: PhaseTimes::default(),
+            deepest_overlap: state.deepest_overlap,
+            // The force pass zeroes the entries it reads from them; the rest stay zero.
+            pair_force: vec![[0.0; 3]; entries],
+            pair_lever: vec![[0.0; 3]; entries],
+            near_walls: state.near_walls,
+            wall_slot,
+            any_fixed: false,
+            arch: pulp::Arch::new(),
+        };
+        e.any_fixed = e.particles.any_fixed();
         Ok(e)
     }
 

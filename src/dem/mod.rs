@@ -7,7 +7,8 @@
 //! [`integrator`] (velocity Verlet for spheres), [`pair_pass`] (the pair forces of a block), [`data_file`] (configurations shared with
 //! LAMMPS `read_data`), [`engine`] (one time step, threads),
 //! [`wedge`] (the Sec. III protocol driver), [`chute`] (the inclined plane), [`output`]
-//! (frames, dumps, N(t)), [`run_folder`] (a whole run into a folder laid out as a LAMMPS run's).
+//! (frames, dumps, N(t)), [`restart`] (restart files: a run continued bit for bit),
+//! [`run_folder`] (a whole run into a folder laid out as a LAMMPS run's).
 //!
 //! Threads: each pair is evaluated once, by the particle of lower index, into a per-pair force
 //! buffer; every particle then sums its own pairs and subtracts the pairs in which it is the
@@ -28,6 +29,7 @@ pub mod neighbor;
 pub mod output;
 pub mod pair_pass;
 pub mod phase;
+pub mod restart;
 pub mod run_folder;
 pub mod state;
 pub mod walls;
@@ -38,14 +40,15 @@ pub use chute::{ChuteRun, ChuteSummary};
 pub use contact::{ContactRecord, PairLaw};
 pub use data_file::{DataFile, read_data_file, write_data_file};
 pub use engine::{
-    DeepOverlap, Engine, EngineConfig, MAX_WALLS, MIN_STEPS_PER_COLLISION, PhaseTimes,
+    DeepOverlap, Engine, EngineConfig, EngineState, MAX_WALLS, MIN_STEPS_PER_COLLISION, PhaseTimes,
 };
 pub use error::DemError;
 pub use neighbor::Domain;
 pub use output::{DumpSink, FrameSink, MemorySink, NullSink};
 pub use pair_pass::{DEEP_OVERLAP_FRACTION, MAX_OVERLAP_FRACTION};
 pub use phase::Phase;
-pub use run_folder::simulate;
+pub use restart::{RESTART_FILE_NAME, RestartFile, RestartPolicy};
+pub use run_folder::{DEFAULT_RESTART_EVERY, can_resume, resume, simulate, simulate_with_restarts};
 pub use state::Particles;
 pub use walls::{PlaneWall, WallContact};
 pub use wedge::{Progress, WedgeRun, WedgeSummary};

@@ -116,7 +116,7 @@ impl Domain {
 pub const NO_SHIFT: u8 = 13;
 
 /// A Verlet neighbour list in compressed-row form, with the pair history beside it.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NeighborList {
     /// Entries of particle i are `offsets[i]..offsets[i + 1]`.
     pub offsets: Vec<usize>,

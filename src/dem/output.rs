@@ -47,6 +47,10 @@ pub trait FrameSink {
     fn finish(&mut self) -> Result<(), DemError> {
         Ok(())
     }
+    /// Puts everything received so far where it goes, before a restart file is written.
+    fn flush(&mut self) -> Result<(), DemError> {
+        Ok(())
+    }
 }
 
 /// Discards everything.
@@ -146,6 +150,42 @@ impl DumpSink {
         })
     }
 
+    /// Continues the run folder `dir` of a run resumed at `step`: the dumps stay, and
+    /// `count.txt` keeps its records up to `step` (a run stopped after its restart file was
+    /// written has counted beyond it) and is appended to.
+    pub fn resume(dir: &Path, step: u64) -> Result<Self, DemError> {
+        let path = dir.join("count.txt");
+        let text = std::fs::read_to_string(&path).map_err(io_err(&path))?;
+        let mut kept = String::with_capacity(text.len());
+        for (n, line) in text.lines().enumerate() {
+            let first = line.split_whitespace().next().unwrap_or("");
+            if !line.starts_with('#') {
+                let at: u64 = first.parse().map_err(|_| {
+                    DemError::Invalid(format!(
+                        "{}: line {}: expected a record starting with its timestep, found {line:?}",
+                        path.display(),
+                        n + 1
+                    ))
+                })?;
+                if at > step {
+                    break;
+                }
+            }
+            kept.push_str(line);
+            kept.push('\n');
+        }
+        std::fs::write(&path, kept).map_err(io_err(&path))?;
+        let file = File::options()
+            .append(true)
+            .open(&path)
+            .map_err(io_err(&path))?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            count: BufWriter::new(file),
+            files_written: 0,
+        })
+    }
+
     fn write_gz(
         &mut self,
         name: &str,
@@ -197,6 +237,10 @@ impl FrameSink for DumpSink {
     }
 
     fn finish(&mut self) -> Result<(), DemError> {
+        self.flush()
+    }
+
+    fn flush(&mut self) -> Result<(), DemError> {
         let path = self.dir.join("count.txt");
         self.count.flush().map_err(io_err(&path))
     }

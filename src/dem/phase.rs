@@ -1,7 +1,7 @@
 //! The phases of the hopper protocol (paper Sec. III), numbered as the deck's `v_phase`.
 
 /// Protocol phase, numbered as the deck's `v_phase`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[repr(u8)]
 pub enum Phase {
     /// 0: settling of the lattice fill, orifice closed.

@@ -7,7 +7,7 @@ pub const SPHERE_INERTIA: f64 = 0.4;
 
 /// The grains of a run. Every vector has one entry per particle; the engine reorders them
 /// (spatial sort at each neighbour rebuild), so a particle is known by its `id`, not its index.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Particles {
     /// Atom ids (1-based, unique, never reused after a deletion).
     pub id: Vec<u64>,

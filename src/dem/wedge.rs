@@ -7,6 +7,10 @@
 //!
 //! The fill layout ([`WedgeLayout`]) is derived from the deck's parameters
 //! ([`crate::scene::WedgeParams`]), so both engines start from statistically the same bed.
+//!
+//! The driver is a state machine over the phases ([`ProtocolState`]: the phase, the steps of
+//! its current leg, what has been counted), so that a run saved to a restart file
+//! ([`crate::dem::restart`]) continues at the step where it stopped.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -21,6 +25,7 @@ use super::error::DemError;
 use super::neighbor::Domain;
 use super::output::{CountRecord, FrameSink, add_stress_columns};
 use super::phase::Phase;
+use super::restart::{RestartFile, RestartPolicy};
 use super::state::Particles;
 use super::walls::PlaneWall;
 use crate::scene::{HopperScene, WedgeParams};
@@ -163,6 +168,11 @@ pub fn engine_for(
     layout: &WedgeLayout,
     particles: Particles,
 ) -> Result<Engine, DemError> {
+    Engine::new(engine_config(scene, layout), particles)
+}
+
+/// The engine configuration of a scene: walls, contact law, radial gravity, box.
+pub fn engine_config(scene: &HopperScene, layout: &WedgeLayout) -> EngineConfig {
     // The side walls carry the scene's friction mu_w, the orifice plate none.
     let side = PairLaw::wall(&scene.wall, scene.wall.mu_w, scene.dt);
     let walls = vec![
@@ -175,14 +185,13 @@ pub fn engine_for(
             scene.dt,
         ),
     ];
-    let config = EngineConfig {
+    EngineConfig {
         law: PairLaw::new(&scene.contact, scene.dt),
         walls,
         body: BodyForce::Radial { g: scene.g },
         domain: layout.domain,
         skin: layout.skin,
-    };
-    Engine::new(config, particles)
+    }
 }
 
 /// Progress of a run, for a progress bar.
@@ -218,7 +227,7 @@ impl Progress {
 }
 
 /// What a run did.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WedgeSummary {
     /// Steps taken.
     pub steps: u64,
@@ -251,6 +260,46 @@ pub struct WedgeSummary {
     pub deepest_overlap: Option<DeepOverlap>,
 }
 
+/// The start of the flow collection.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FlowStart {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Grains that had left by then.
+    pub exited: u64,
+    /// Their mass (g).
+    pub exited_mass: f64,
+    /// Grains above the orifice plane at which the collection ends.
+    pub target: usize,
+}
+
+/// Where a run is in the protocol and what it has counted: with the engine's state, all
+/// that a restart file needs to continue the run.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct ProtocolState {
+    /// The current phase.
+    pub phase: Phase,
+    /// Steps taken in the current leg: a settling phase, or one sample interval of a
+    /// collection.
+    pub leg_steps: u64,
+    /// Legs finished in the current phase (the sample intervals of a collection).
+    pub legs: u64,
+    /// The start of the flow collection, once it has started.
+    pub flow_start: Option<FlowStart>,
+    /// Grains that left during the flow phase so far.
+    pub exited: u64,
+    /// Their mass (g).
+    pub exited_mass: f64,
+    /// Frames sampled.
+    pub frames: usize,
+    /// Particle-steps so far.
+    pub particle_steps: f64,
+    /// Wall-clock seconds of the run's earlier sittings, up to their last restart file.
+    pub wall_seconds_before: f64,
+    /// The summary as far as the protocol has filled it.
+    pub summary: WedgeSummary,
+}
+
 /// A wedge run in progress.
 pub struct WedgeRun<'a> {
     /// The scene.
@@ -259,16 +308,15 @@ pub struct WedgeRun<'a> {
     pub layout: WedgeLayout,
     /// The engine.
     pub engine: Engine,
+    /// Where the protocol is.
+    pub state: ProtocolState,
     sink: &'a mut dyn FrameSink,
     stop: &'a AtomicBool,
     progress: &'a mut dyn FnMut(&Progress),
-    phase: Phase,
+    restart: Option<RestartPolicy>,
     started: Instant,
-    particle_steps: f64,
-    exited_mass: f64,
-    exited: u64,
-    frames: usize,
-    interrupted: bool,
+    last_restart: Instant,
+    particle_steps_at_start: f64,
 }
 
 impl<'a> WedgeRun<'a> {
@@ -282,21 +330,78 @@ impl<'a> WedgeRun<'a> {
         let layout = WedgeLayout::from_scene(scene)?;
         let particles = layout.fill(scene);
         let engine = engine_for(scene, &layout, particles)?;
-        Ok(Self {
-            scene: scene.clone(),
+        let state = ProtocolState {
+            phase: Phase::FillSettle,
+            leg_steps: 0,
+            legs: 0,
+            flow_start: None,
+            exited: 0,
+            exited_mass: 0.0,
+            frames: 0,
+            particle_steps: 0.0,
+            wall_seconds_before: 0.0,
+            summary: WedgeSummary {
+                particles_filled: engine.len(),
+                ..WedgeSummary::default()
+            },
+        };
+        Ok(Self::assemble(
+            scene, layout, engine, state, sink, stop, progress,
+        ))
+    }
+
+    /// Continues the run saved in `restart` where it was saved: the steps that follow are
+    /// the ones the saved run would have taken, bit for bit.
+    pub fn resume(
+        restart: RestartFile,
+        sink: &'a mut dyn FrameSink,
+        stop: &'a AtomicBool,
+        progress: &'a mut dyn FnMut(&Progress),
+    ) -> Result<Self, DemError> {
+        let scene = restart.scene;
+        let layout = WedgeLayout::from_scene(&scene)?;
+        let engine = Engine::from_state(engine_config(&scene, &layout), restart.engine)?;
+        Ok(Self::assemble(
+            &scene,
             layout,
             engine,
+            restart.protocol,
             sink,
             stop,
             progress,
-            phase: Phase::FillSettle,
-            started: Instant::now(),
-            particle_steps: 0.0,
-            exited_mass: 0.0,
-            exited: 0,
-            frames: 0,
-            interrupted: false,
-        })
+        ))
+    }
+
+    fn assemble(
+        scene: &HopperScene,
+        layout: WedgeLayout,
+        engine: Engine,
+        state: ProtocolState,
+        sink: &'a mut dyn FrameSink,
+        stop: &'a AtomicBool,
+        progress: &'a mut dyn FnMut(&Progress),
+    ) -> Self {
+        let now = Instant::now();
+        Self {
+            scene: scene.clone(),
+            layout,
+            engine,
+            particle_steps_at_start: state.particle_steps,
+            state,
+            sink,
+            stop,
+            progress,
+            restart: None,
+            started: now,
+            last_restart: now,
+        }
+    }
+
+    /// Writes a restart file as `policy` says, and when the run is stopped by the caller.
+    /// The file is removed when the run completes.
+    pub fn with_restart(mut self, policy: RestartPolicy) -> Self {
+        self.restart = Some(policy);
+        self
     }
 
     /// Grains above the orifice plane.
@@ -322,28 +427,29 @@ impl<'a> WedgeRun<'a> {
 
     fn report(&mut self) {
         let pr = Progress {
-            phase: self.phase,
+            phase: self.state.phase,
             step: self.engine.step,
             time: self.engine.time,
             n_hopper: self.n_hopper(),
             n_all: self.engine.len(),
-            particle_steps_per_s: self.particle_steps
+            particle_steps_per_s: (self.state.particle_steps - self.particle_steps_at_start)
                 / self.started.elapsed().as_secs_f64().max(1e-9),
             estimated_steps: self.estimated_steps(),
         };
         (self.progress)(&pr);
     }
 
-    /// Runs `n` steps of the current phase with deletion below the exit and N(t) records;
-    /// false when interrupted.
+    /// Runs the current leg to `n` steps with deletion below the exit and N(t) records;
+    /// false when interrupted (after writing the restart file, if the run keeps one).
     fn advance(&mut self, n: u64) -> Result<bool, DemError> {
-        for _ in 0..n {
+        while self.state.leg_steps < n {
             if self.stop.load(Ordering::Relaxed) {
-                self.interrupted = true;
+                self.write_restart()?;
                 return Ok(false);
             }
-            self.particle_steps += self.engine.len() as f64;
+            self.state.particle_steps += self.engine.len() as f64;
             self.engine.step()?;
+            self.state.leg_steps += 1;
             let step = self.engine.step;
             if step % self.layout.n_delete == 0 {
                 let z_del = self.layout.z_delete;
@@ -352,9 +458,9 @@ impl<'a> WedgeRun<'a> {
                     .map(|i| self.engine.particles.mass[i])
                     .sum();
                 let gone = self.engine.delete_where(|p, i| p.pos[i][2] < z_del)?;
-                if self.phase == Phase::Flow {
-                    self.exited += gone.len() as u64;
-                    self.exited_mass += mass;
+                if self.state.phase == Phase::Flow {
+                    self.state.exited += gone.len() as u64;
+                    self.state.exited_mass += mass;
                 }
             }
             if step % self.layout.n_count == 0 {
@@ -363,134 +469,186 @@ impl<'a> WedgeRun<'a> {
                     time: self.engine.time,
                     n_all: self.engine.len(),
                     n_hopper: self.n_hopper(),
-                    phase: self.phase,
+                    phase: self.state.phase,
                 };
                 self.sink.count(&rec)?;
             }
             if step % 1000 == 0 {
                 self.report();
+                let due = self
+                    .restart
+                    .as_ref()
+                    .is_some_and(|r| self.last_restart.elapsed() >= r.every);
+                if due {
+                    self.write_restart()?;
+                }
             }
         }
+        self.state.leg_steps = 0;
         Ok(true)
+    }
+
+    /// The restart file of the run as it is now, if it keeps one; the sink is flushed first,
+    /// so that the run folder holds everything up to it.
+    fn write_restart(&mut self) -> Result<(), DemError> {
+        let Some(policy) = &self.restart else {
+            return Ok(());
+        };
+        self.sink.flush()?;
+        let mut protocol = self.state.clone();
+        protocol.wall_seconds_before += self.started.elapsed().as_secs_f64();
+        RestartFile::new(&self.scene, protocol, self.engine.state()).write(&policy.path)?;
+        self.last_restart = Instant::now();
+        Ok(())
     }
 
     fn sample(&mut self) -> Result<(), DemError> {
         let contacts = self.engine.contacts();
         let mut frame = self.engine.particle_frame();
         add_stress_columns(&mut frame, &contacts);
-        self.sink.frame(self.phase, &frame, &contacts)?;
-        self.frames += 1;
+        self.sink.frame(self.state.phase, &frame, &contacts)?;
+        self.state.frames += 1;
         Ok(())
     }
 
-    /// Runs the whole protocol.
+    /// Starts `phase` at its first leg.
+    fn enter(&mut self, phase: Phase) {
+        self.state.phase = phase;
+        self.state.leg_steps = 0;
+        self.state.legs = 0;
+    }
+
+    /// Runs the whole protocol, or what is left of it.
     pub fn run(mut self) -> Result<WedgeSummary, DemError> {
         let result = self.run_phases();
         self.sink.finish()?;
-        result
-    }
-
-    fn run_phases(&mut self) -> Result<WedgeSummary, DemError> {
-        let filled = self.engine.len();
-        let l = self.layout.clone();
-        let mut summary = WedgeSummary {
-            steps: 0,
-            time: 0.0,
-            particles_filled: filled,
-            particles_after_cut: 0,
-            particles_final: 0,
-            exited_during_collection: 0,
-            flow_window_s: [0.0; 2],
-            mass_flow_rate: 0.0,
-            frames: 0,
-            rebuilds: 0,
-            particle_steps: 0.0,
-            wall_seconds: 0.0,
-            interrupted: false,
-            deepest_overlap: None,
-        };
-        let done = 'protocol: {
-            self.phase = Phase::FillSettle;
-            if !self.advance(l.n_settle_fill)? {
-                break 'protocol false;
-            }
-            let z_top = self
-                .engine
-                .particles
-                .pos
-                .iter()
-                .map(|x| x[2])
-                .fold(f64::MIN, f64::max);
-            if z_top < l.r_cut {
-                return Err(DemError::Invalid(format!(
-                    "settled bed top z = {z_top} cm is below the cut radius r2' = {} cm: the fill is too low",
-                    l.r_cut
-                )));
-            }
-            let r_cut = l.r_cut;
-            self.engine
-                .delete_where(|p, i| p.pos[i][0].hypot(p.pos[i][2]) > r_cut)?;
-            summary.particles_after_cut = self.engine.len();
-            self.phase = Phase::CutSettle;
-            if !self.advance(l.n_settle_cut)? {
-                break 'protocol false;
-            }
-            self.engine.set_wall_enabled(PLATE, false);
-            self.phase = Phase::Startup;
-            if !self.advance(l.n_startup)? {
-                break 'protocol false;
-            }
-            self.phase = Phase::Flow;
-            let n_start = self.n_hopper();
-            let target = n_start.saturating_sub(l.n_exit_target(&self.scene));
-            let (t0, exited0, mass0) = (self.engine.time, self.exited, self.exited_mass);
-            self.sample()?;
-            for _ in 0..l.n_collect_chunks {
-                if !self.advance(l.n_sample)? {
-                    break 'protocol false;
+        let done = result?;
+        if let (true, Some(policy)) = (done, &self.restart) {
+            match std::fs::remove_file(&policy.path) {
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(DemError::Io {
+                        path: policy.path.display().to_string(),
+                        source: e,
+                    });
                 }
-                self.sample()?;
-                if self.n_hopper() <= target {
-                    break;
-                }
+                _ => {}
             }
-            let t1 = self.engine.time;
-            summary.flow_window_s = [t0, t1];
-            summary.exited_during_collection = self.exited - exited0;
-            summary.mass_flow_rate = (self.exited_mass - mass0) / (t1 - t0);
-            let z_close = l.z_exit + self.scene.particles.diameter_range().1 * 0.5;
-            self.engine.delete_where(|p, i| p.pos[i][2] < z_close)?;
-            self.engine.set_wall_enabled(PLATE, true);
-            self.phase = Phase::ClosedSettle;
-            if !self.advance(l.n_settle_closed)? {
-                break 'protocol false;
-            }
-            self.phase = Phase::Static;
-            self.sample()?;
-            let mut left = l.n_static;
-            while left > 0 {
-                let chunk = left.min(l.n_sample);
-                if !self.advance(chunk)? {
-                    break 'protocol false;
-                }
-                left -= chunk;
-                if chunk == l.n_sample {
-                    self.sample()?;
-                }
-            }
-            true
-        };
+        }
         self.report();
+        let mut summary = self.state.summary.clone();
         summary.steps = self.engine.step;
         summary.time = self.engine.time;
         summary.particles_final = self.engine.len();
-        summary.frames = self.frames;
+        summary.frames = self.state.frames;
         summary.rebuilds = self.engine.rebuilds;
-        summary.particle_steps = self.particle_steps;
-        summary.wall_seconds = self.started.elapsed().as_secs_f64();
+        summary.particle_steps = self.state.particle_steps;
+        summary.wall_seconds =
+            self.state.wall_seconds_before + self.started.elapsed().as_secs_f64();
         summary.interrupted = !done;
         summary.deepest_overlap = self.engine.deepest_overlap.clone();
         Ok(summary)
+    }
+
+    /// The protocol from the current phase on; false when interrupted.
+    fn run_phases(&mut self) -> Result<bool, DemError> {
+        let l = self.layout.clone();
+        loop {
+            match self.state.phase {
+                Phase::FillSettle => {
+                    if !self.advance(l.n_settle_fill)? {
+                        return Ok(false);
+                    }
+                    let z_top = self
+                        .engine
+                        .particles
+                        .pos
+                        .iter()
+                        .map(|x| x[2])
+                        .fold(f64::MIN, f64::max);
+                    if z_top < l.r_cut {
+                        return Err(DemError::Invalid(format!(
+                            "settled bed top z = {z_top} cm is below the cut radius r2' = {} cm: the fill is too low",
+                            l.r_cut
+                        )));
+                    }
+                    let r_cut = l.r_cut;
+                    self.engine
+                        .delete_where(|p, i| p.pos[i][0].hypot(p.pos[i][2]) > r_cut)?;
+                    self.state.summary.particles_after_cut = self.engine.len();
+                    self.enter(Phase::CutSettle);
+                }
+                Phase::CutSettle => {
+                    if !self.advance(l.n_settle_cut)? {
+                        return Ok(false);
+                    }
+                    self.engine.set_wall_enabled(PLATE, false);
+                    self.enter(Phase::Startup);
+                }
+                Phase::Startup => {
+                    if !self.advance(l.n_startup)? {
+                        return Ok(false);
+                    }
+                    self.enter(Phase::Flow);
+                    let target = self.n_hopper().saturating_sub(l.n_exit_target(&self.scene));
+                    self.state.flow_start = Some(FlowStart {
+                        time: self.engine.time,
+                        exited: self.state.exited,
+                        exited_mass: self.state.exited_mass,
+                        target,
+                    });
+                    self.sample()?;
+                }
+                Phase::Flow => {
+                    let start = self.state.flow_start.ok_or_else(|| {
+                        DemError::Invalid("the flow phase has no recorded start".into())
+                    })?;
+                    while self.state.legs < l.n_collect_chunks {
+                        if !self.advance(l.n_sample)? {
+                            return Ok(false);
+                        }
+                        self.sample()?;
+                        self.state.legs += 1;
+                        if self.n_hopper() <= start.target {
+                            break;
+                        }
+                    }
+                    let t1 = self.engine.time;
+                    let s = &mut self.state.summary;
+                    s.flow_window_s = [start.time, t1];
+                    s.exited_during_collection = self.state.exited - start.exited;
+                    s.mass_flow_rate =
+                        (self.state.exited_mass - start.exited_mass) / (t1 - start.time);
+                    let z_close = l.z_exit + self.scene.particles.diameter_range().1 * 0.5;
+                    self.engine.delete_where(|p, i| p.pos[i][2] < z_close)?;
+                    self.engine.set_wall_enabled(PLATE, true);
+                    self.enter(Phase::ClosedSettle);
+                }
+                Phase::ClosedSettle => {
+                    if !self.advance(l.n_settle_closed)? {
+                        return Ok(false);
+                    }
+                    self.enter(Phase::Static);
+                    self.sample()?;
+                }
+                Phase::Static => {
+                    // Sample intervals, the last one possibly short (and then not sampled).
+                    loop {
+                        let left = l.n_static.saturating_sub(self.state.legs * l.n_sample);
+                        if left == 0 {
+                            return Ok(true);
+                        }
+                        let chunk = left.min(l.n_sample);
+                        if !self.advance(chunk)? {
+                            return Ok(false);
+                        }
+                        self.state.legs += 1;
+                        if chunk == l.n_sample {
+                            self.sample()?;
+                        }
+                    }
+                }
+            }
+        }
     }
 }
 

@@ -40,8 +40,9 @@ pub const DONE_FILE: &str = "done.json";
 /// The file a job's output and errors go to.
 pub const LOG_FILE: &str = "run.log";
 /// What a run writes into its job folder, removed before a job is run again.
-pub const RUN_OUTPUTS: [&str; 6] = [
+pub const RUN_OUTPUTS: [&str; 7] = [
     "dumps",
+    crate::dem::RESTART_FILE_NAME,
     "count.txt",
     "log.lammps",
     "summary.json",
@@ -265,12 +266,16 @@ fn run_job(job: &Path, opts: &RunnerOptions, stop: &AtomicBool) -> Outcome {
         error: format!("{e:#}"),
         log: log.clone(),
     };
-    if let Err(e) = clean(job) {
-        return failed(e);
+    // A native run stopped after its restart file was written continues from it.
+    let resume = matches!(opts.engine, Engine::Native) && dem::can_resume(job);
+    if !resume {
+        if let Err(e) = clean(job) {
+            return failed(e);
+        }
     }
     let t0 = Instant::now();
     let ran = match &opts.engine {
-        Engine::Native => run_native(job, stop),
+        Engine::Native => run_native(job, stop, resume),
         Engine::Lammps { lammps, ranks } => run_lammps(job, lammps, *ranks),
     };
     match ran {
@@ -318,12 +323,17 @@ fn append_log(log: &Path, text: &str) {
     }
 }
 
-/// The native run of the job's `scene.toml` into its folder, one worker thread; `Ok(false)`
-/// when stopped before the end.
-fn run_native(job: &Path, stop: &AtomicBool) -> Result<bool> {
+/// The native run of the job's `scene.toml` into its folder, one worker thread, or the
+/// continuation of a stopped one from its restart file (`resume`); `Ok(false)` when stopped
+/// before the end.
+fn run_native(job: &Path, stop: &AtomicBool, resume: bool) -> Result<bool> {
     let scene: HopperScene = HopperScene::load(&job.join("scene.toml"))?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
-    let summary = dem::simulate(&scene, job, &pool, stop, &mut |_| {})?;
+    let summary = if resume {
+        dem::resume(job, &pool, stop, &mut |_| {}, dem::DEFAULT_RESTART_EVERY)?
+    } else {
+        dem::simulate(&scene, job, &pool, stop, &mut |_| {})?
+    };
     append_log(
         &job.join(LOG_FILE),
         &format!(
