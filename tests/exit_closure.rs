@@ -52,11 +52,11 @@ fn outside_five_percent<'a>(
 
 /// (closure, rheology source, max |error| %, RMS %), as docs/theory.md prints them.
 const DOCUMENTED: [(&str, &str, f64, f64); 5] = [
-    ("shift_law", "hopper", 8.7, 2.5),
-    ("effective_exit_d0", "hopper", 27.2, 10.2),
-    ("fraction_law", "hopper", 45.5, 17.5),
-    ("shift_law", "paper", 24.3, 7.0),
-    ("shift_law", "chute", 5.4, 2.3),
+    ("shift_law", "hopper", 8.5, 2.5),
+    ("effective_exit_d0", "hopper", 27.0, 9.8),
+    ("fraction_law", "hopper", 46.5, 17.6),
+    ("shift_law", "paper", 24.5, 6.7),
+    ("shift_law", "chute", 5.5, 2.2),
 ];
 
 #[test]
@@ -64,7 +64,7 @@ fn the_documented_closure_errors_of_the_full_height_study() {
     let cmp = comparison();
     assert_eq!(
         cmp.systems.len(),
-        27,
+        29,
         "systems in the study: {:?}",
         cmp.systems
     );
@@ -82,7 +82,7 @@ fn the_documented_closure_errors_of_the_full_height_study() {
     }
     // With the run's own rheology, the shift law puts every system but mu_p = 0 (S10)
     // within 5 % of its fitted A; the true prediction (the chute's rheology, the shift law
-    // left out one system at a time) every system but S12 (+5.4 %).
+    // left out one system at a time) every system but S12 (+5.5 %).
     assert_eq!(outside_five_percent(&cmp, "shift_law", "hopper"), ["S10"]);
     assert_eq!(outside_five_percent(&cmp, "shift_law", "chute"), ["S12"]);
 
