@@ -40,7 +40,7 @@ fn outside_five_percent<'a>(
     let column = cmp
         .columns
         .iter()
-        .find(|c| c.closure == closure && c.rheology.name() == source)
+        .find(|c| c.closure == closure && c.rheology_name() == source)
         .unwrap_or_else(|| panic!("no column {closure} ({source})"));
     column
         .rows
@@ -51,12 +51,13 @@ fn outside_five_percent<'a>(
 }
 
 /// (closure, rheology source, max |error| %, RMS %), as docs/theory.md prints them.
-const DOCUMENTED: [(&str, &str, f64, f64); 5] = [
+const DOCUMENTED: [(&str, &str, f64, f64); 6] = [
     ("shift_law", "hopper", 8.5, 2.5),
     ("effective_exit_d0", "hopper", 27.0, 9.8),
     ("fraction_law", "hopper", 46.5, 17.6),
     ("shift_law", "paper", 24.5, 6.7),
     ("shift_law", "chute", 5.5, 2.2),
+    ("free_fall", "none", 64.8, 23.0),
 ];
 
 #[test]
@@ -72,7 +73,7 @@ fn the_documented_closure_errors_of_the_full_height_study() {
         let c = cmp
             .columns
             .iter()
-            .find(|c| c.closure == closure && c.rheology.name() == source)
+            .find(|c| c.closure == closure && c.rheology_name() == source)
             .unwrap_or_else(|| panic!("no column {closure} ({source})"));
         assert_eq!(c.failed, 0, "{closure} ({source})");
         let (m, r) = (100.0 * c.max_abs_error, 100.0 * c.rms_error);
@@ -86,9 +87,15 @@ fn the_documented_closure_errors_of_the_full_height_study() {
     assert_eq!(outside_five_percent(&cmp, "shift_law", "hopper"), ["S10"]);
     assert_eq!(outside_five_percent(&cmp, "shift_law", "chute"), ["S12"]);
 
-    // The parity figure of the same comparison: five closures and the Eq. 29 / Savage panel.
+    // The free fall misses widely where theta_w, mu_p or d_p differ from the base case.
+    let free_fall = outside_five_percent(&cmp, "free_fall", "none");
+    for far in ["S6", "S9", "S10", "S31"] {
+        assert!(free_fall.contains(&far), "{far} in {free_fall:?}");
+    }
+
+    // The parity figure of the same comparison: six closures and the Eq. 29 / Savage panel.
     let fig = hopper_fit::plot::closure::fig_closure_parity(&cmp).unwrap();
-    assert_eq!(fig.panels.len(), 6);
+    assert_eq!(fig.panels.len(), 7);
     let dir = tempfile::tempdir().unwrap();
     let files =
         hopper_fit::plot::render(&fig, dir.path(), &[hopper_fit::plot::Format::Png]).unwrap();

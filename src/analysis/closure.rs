@@ -9,7 +9,7 @@ use super::chute::ChuteRheologyTable;
 use super::study::{Study, SystemResult};
 use crate::fit::exit_closure::{
     ClosureCase, ExitLength, LooPrediction, error_summary, leave_one_out_exit_radius,
-    leave_one_out_fraction_law, leave_one_out_shift_law,
+    leave_one_out_fraction_law, leave_one_out_free_fall, leave_one_out_shift_law,
 };
 use crate::scene::HopperScene;
 use crate::theory::exit_closure::ClosureOptions;
@@ -133,10 +133,11 @@ pub fn closure_case(
 /// One closure with one rheology source over the study.
 #[derive(Debug, Clone, Serialize)]
 pub struct ClosureColumn {
-    /// The closure: `effective_exit_<length>` or `fraction_law`.
+    /// The closure: `effective_exit_<length>`, `shift_law`, `fraction_law` or `free_fall`.
     pub closure: String,
-    /// The rheology source.
-    pub rheology: RheologySource,
+    /// The rheology source; `None` for a closure that does not use the mu-I model
+    /// (`free_fall`).
+    pub rheology: Option<RheologySource>,
     /// One row per system with a fitted A, in the study's order.
     pub rows: Vec<LooPrediction>,
     /// Largest |relative error| of A.
@@ -145,6 +146,13 @@ pub struct ClosureColumn {
     pub rms_error: f64,
     /// Systems with no prediction.
     pub failed: usize,
+}
+
+impl ClosureColumn {
+    /// Name of its rheology source in tables and figures, `none` without one.
+    pub fn rheology_name(&self) -> &'static str {
+        self.rheology.map_or("none", RheologySource::name)
+    }
 }
 
 /// Every closure measured on a study.
@@ -187,16 +195,25 @@ pub fn compare_closures(
             let rows = leave_one_out_exit_radius(&cases, length, opts)?;
             columns.push(column(
                 format!("effective_exit_{}", length.symbol()),
-                source,
+                Some(source),
                 rows,
             ));
         }
         if let Ok(rows) = leave_one_out_shift_law(&cases, opts) {
-            columns.push(column("shift_law".into(), source, rows));
+            columns.push(column("shift_law".into(), Some(source), rows));
         }
         if let Ok(rows) = leave_one_out_fraction_law(&cases, opts) {
-            columns.push(column("fraction_law".into(), source, rows));
+            columns.push(column("fraction_law".into(), Some(source), rows));
         }
+    }
+    // The free fall does not use the rheology: one column (the hopper source's cases carry
+    // the same A, r1 and d0 as any other's).
+    let cases: Vec<ClosureCase> = systems
+        .iter()
+        .map(|s| closure_case(s, RheologySource::Hopper, chute))
+        .collect::<Result<_>>()?;
+    if let Ok(rows) = leave_one_out_free_fall(&cases) {
+        columns.push(column("free_fall".into(), None, rows));
     }
     Ok(ClosureComparison {
         systems: systems.iter().map(|s| s.name.clone()).collect(),
@@ -216,7 +233,11 @@ pub fn compare_closures(
     })
 }
 
-fn column(closure: String, rheology: RheologySource, rows: Vec<LooPrediction>) -> ClosureColumn {
+fn column(
+    closure: String,
+    rheology: Option<RheologySource>,
+    rows: Vec<LooPrediction>,
+) -> ClosureColumn {
     let (max_abs_error, rms_error, failed) = error_summary(&rows);
     ClosureColumn {
         closure,

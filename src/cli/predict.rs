@@ -221,7 +221,7 @@ fn compare(p: &PredictArgs) -> Result<()> {
     head.extend(
         cmp.columns
             .iter()
-            .map(|c| format!("{} ({})", c.closure, c.rheology.name())),
+            .map(|c| format!("{} ({})", c.closure, c.rheology_name())),
     );
     println!("| {} |", head.join(" | "));
     println!("|{}", "---|".repeat(head.len()));
@@ -243,7 +243,7 @@ fn compare(p: &PredictArgs) -> Result<()> {
         println!(
             "{} ({}): max |error| {:.1} %, RMS {:.1} %, {} without a prediction",
             c.closure,
-            c.rheology.name(),
+            c.rheology_name(),
             100.0 * c.max_abs_error,
             100.0 * c.rms_error,
             c.failed

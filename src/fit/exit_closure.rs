@@ -211,6 +211,48 @@ pub fn leave_one_out_exit_radius(
         .collect())
 }
 
+/// The free-fall arch of the Beverloo picture (paper Sec. VI), leave-one-out: above the
+/// orifice the grains leave an arch spanning it and fall freely, so that they cross r1 at
+/// u = sqrt(lambda g d0) and A = r1 u (v_r = -A / r). One constant, lambda, for system i the
+/// mean of the others' own lambda_j = (A_j / r1_j)^2 / (g d0_j). It assumes the exit speed is
+/// set by the orifice alone: the wedge angle, the friction and the stress of the bed above
+/// do not enter, and the mu-I model is not used (no exit density: `rho_exit` is empty).
+/// Needs at least two systems.
+pub fn leave_one_out_free_fall(cases: &[ClosureCase]) -> Result<Vec<LooPrediction>, FitError> {
+    if cases.len() < 2 {
+        return Err(FitError::TooFewPoints {
+            what: "free-fall arch (leave-one-out)",
+            need: 2,
+            got: cases.len(),
+            hint: String::new(),
+        });
+    }
+    let exit_speed = |c: &ClosureCase| c.a_dem / c.model.r1;
+    let own: Vec<f64> = cases
+        .iter()
+        .map(|c| exit_speed(c).powi(2) / (c.model.g * c.d0))
+        .collect();
+    Ok(cases
+        .iter()
+        .enumerate()
+        .map(|(i, case)| {
+            let others = own.iter().enumerate().filter(|(j, _)| *j != i);
+            let lambda = others.clone().map(|(_, l)| l).sum::<f64>() / others.count() as f64;
+            let a = case.model.r1 * (lambda * case.model.g * case.d0).sqrt();
+            LooPrediction {
+                name: case.name.clone(),
+                constant: lambda,
+                own_constant: Some(own[i]),
+                a_predicted: Some(a),
+                a_dem: case.a_dem,
+                rel_error: Some(a / case.a_dem - 1.0),
+                rho_exit: None,
+                error: None,
+            }
+        })
+        .collect())
+}
+
 /// The exit-shift law r_e = r1 - (c0 + c1 d_p + c2 r1) with its constants (cm, -, -).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ShiftLaw {
@@ -432,6 +474,36 @@ mod tests {
         assert!(cases[0].a_dem < cases[1].a_dem && cases[1].a_dem < cases[2].a_dem);
     }
 
+    /// Systems that leave at sqrt(lambda g d0) with one lambda are predicted exactly, and
+    /// the one whose exit is faster is predicted too slow by the others' mean.
+    #[test]
+    fn the_free_fall_recovers_one_shared_lambda_and_misses_an_outlier() {
+        let lambda = 5.5;
+        let mut cases: Vec<ClosureCase> = [("a", 0.6), ("b", 0.8), ("c", 1.2)]
+            .into_iter()
+            .map(|(n, d0)| {
+                let mut c = case(n, d0, 0.5);
+                c.a_dem = c.model.r1 * (lambda * c.model.g * d0).sqrt();
+                c
+            })
+            .collect();
+        for r in leave_one_out_free_fall(&cases).unwrap() {
+            assert!(r.rel_error.unwrap().abs() < 1e-12, "{r:?}");
+            assert!((r.constant - lambda).abs() < 1e-12);
+            assert!(r.rho_exit.is_none());
+        }
+        let mut fast = case("d", 0.8, 0.0);
+        fast.a_dem = fast.model.r1 * (4.0 * lambda * fast.model.g * 0.8).sqrt();
+        cases.push(fast);
+        let rows = leave_one_out_free_fall(&cases).unwrap();
+        assert!(
+            (rows[3].rel_error.unwrap() + 0.5).abs() < 1e-12,
+            "{:?}",
+            rows[3]
+        );
+        assert!((rows[3].own_constant.unwrap() - 4.0 * lambda).abs() < 1e-9);
+    }
+
     #[test]
     fn too_few_systems_are_refused() {
         let o = ClosureOptions::default();
@@ -439,7 +511,9 @@ mod tests {
         c.a_dem = 100.0;
         let e = leave_one_out_exit_radius(&[c.clone()], ExitLength::OrificeWidth, &o).unwrap_err();
         assert!(e.to_string().contains("too few"), "{e}");
-        let e = leave_one_out_fraction_law(&[c], &o).unwrap_err();
+        let e = leave_one_out_fraction_law(&[c.clone()], &o).unwrap_err();
         assert!(e.to_string().contains("exit-fraction"), "{e}");
+        let e = leave_one_out_free_fall(&[c]).unwrap_err();
+        assert!(e.to_string().contains("free-fall"), "{e}");
     }
 }

@@ -59,10 +59,13 @@ pub fn fig_closure_parity(cmp: &ClosureComparison) -> Made {
                 .iter()
                 .map(|r| r.a_predicted.unwrap_or(f64::NAN))
                 .collect();
+            let source = match c.rheology {
+                Some(r) => format!("{} rheology", r.name()),
+                None => "no rheology".to_string(),
+            };
             panel = panel.with(Series::new(
                 &format!(
-                    "{} rheology: max {:.1} %, RMS {:.1} %",
-                    c.rheology.name(),
+                    "{source}: max {:.1} %, RMS {:.1} %",
                     100.0 * c.max_abs_error,
                     100.0 * c.rms_error
                 ),
