@@ -11,9 +11,11 @@ use std::io::{BufReader, BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
 use super::engine::EngineState;
 use super::error::DemError;
-use super::wedge::ProtocolState;
 use crate::scene::HopperScene;
 
 /// Name of the restart file in a run folder.
@@ -32,9 +34,10 @@ pub struct RestartPolicy {
     pub every: Duration,
 }
 
-/// What a restart file holds.
+/// What a restart file holds: the scene, the engine, and the driver's state `P` (for the
+/// wedge, [`crate::dem::wedge::ProtocolState`]).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct RestartFile {
+pub struct RestartFile<P> {
     /// [`RESTART_FORMAT`] of the program that wrote it.
     pub format: u32,
     /// Version of hopper-fit that wrote it: a later engine continues the run with its own
@@ -43,14 +46,14 @@ pub struct RestartFile {
     /// The scene being run.
     pub scene: HopperScene,
     /// Where the protocol is.
-    pub protocol: ProtocolState,
+    pub protocol: P,
     /// The engine.
     pub engine: EngineState,
 }
 
-impl RestartFile {
+impl<P: Serialize + DeserializeOwned> RestartFile<P> {
     /// The file of a run now.
-    pub fn new(scene: &HopperScene, protocol: ProtocolState, engine: EngineState) -> Self {
+    pub fn new(scene: &HopperScene, protocol: P, engine: EngineState) -> Self {
         Self {
             format: RESTART_FORMAT,
             written_by: env!("CARGO_PKG_VERSION").to_string(),

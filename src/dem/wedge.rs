@@ -353,7 +353,7 @@ impl<'a> WedgeRun<'a> {
     /// Continues the run saved in `restart` where it was saved: the steps that follow are
     /// the ones the saved run would have taken, bit for bit.
     pub fn resume(
-        restart: RestartFile,
+        restart: RestartFile<ProtocolState>,
         sink: &'a mut dyn FrameSink,
         stop: &'a AtomicBool,
         progress: &'a mut dyn FnMut(&Progress),
