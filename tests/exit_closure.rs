@@ -52,12 +52,12 @@ fn outside_five_percent<'a>(
 
 /// (closure, rheology source, max |error| %, RMS %), as docs/theory.md prints them.
 const DOCUMENTED: [(&str, &str, f64, f64); 6] = [
-    ("shift_law", "hopper", 8.5, 2.5),
-    ("effective_exit_d0", "hopper", 27.0, 9.8),
-    ("fraction_law", "hopper", 46.5, 17.6),
-    ("shift_law", "paper", 24.5, 6.7),
-    ("shift_law", "chute", 5.5, 2.2),
-    ("free_fall", "none", 64.8, 23.0),
+    ("shift_law", "hopper", 8.2, 2.5),
+    ("effective_exit_d0", "hopper", 27.3, 9.7),
+    ("fraction_law", "hopper", 46.8, 17.6),
+    ("shift_law", "paper", 24.5, 6.5),
+    ("shift_law", "chute", 5.5, 2.1),
+    ("free_fall", "none", 64.8, 22.6),
 ];
 
 #[test]
@@ -65,7 +65,7 @@ fn the_documented_closure_errors_of_the_full_height_study() {
     let cmp = comparison();
     assert_eq!(
         cmp.systems.len(),
-        29,
+        30,
         "systems in the study: {:?}",
         cmp.systems
     );
