@@ -3,7 +3,8 @@
 //! down) continues from its last file with the steps it would have taken, bit for bit.
 //!
 //! The file is MessagePack (`rmp-serde`): binary, so every `f64` comes back exactly, and
-//! compact (about 300 bytes a grain with its lists). It is written under a `.part` name and
+//! compact (about 400 bytes a grain with its lists: 9.4 MB for S19 at full height, 24 288
+//! grains). It is written under a `.part` name and
 //! renamed when complete, so a run killed while writing keeps the previous file.
 
 use std::fs::File;
