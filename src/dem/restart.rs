@@ -4,8 +4,8 @@
 //!
 //! The file is MessagePack (`rmp-serde`): binary, so every `f64` comes back exactly, and
 //! compact (about 400 bytes a grain with its lists: 9.4 MB for S19 at full height, 24 288
-//! grains). It is written under a `.part` name and
-//! renamed when complete, so a run killed while writing keeps the previous file.
+//! grains). It is written under a `.part` name and renamed when complete, so a run killed
+//! while writing keeps the previous file.
 
 use std::fs::File;
 use std::io::{BufReader, BufWriter, Write};
