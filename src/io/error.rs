@@ -6,25 +6,24 @@ use std::path::{Path, PathBuf};
 /// A failure to read a LAMMPS output file.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
-    /// The file could not be opened.
-    #[error("{}: cannot open: {source}", file.display())]
+    /// The file could not be opened. The reason is part of the message and not also a
+    /// `source()`, so that a chain printed whole (`{:#}`) names it once.
+    #[error("{}: cannot open: {reason}", file.display())]
     Open {
         /// The file.
         file: PathBuf,
         /// The operating system's reason.
-        #[source]
-        source: std::io::Error,
+        reason: std::io::Error,
     },
     /// Reading failed part way (an I/O error, or a corrupt or cut-off gzip stream).
-    #[error("{}:{line}: read error: {source}", file.display())]
+    #[error("{}:{line}: read error: {reason}", file.display())]
     Io {
         /// The file.
         file: PathBuf,
         /// The line being read when it failed (1-based).
         line: u64,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
+        /// The underlying error (in the message, not also a `source()`).
+        reason: std::io::Error,
     },
     /// The content does not follow the format.
     #[error("{}:{line}: {message}", file.display())]

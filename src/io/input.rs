@@ -28,9 +28,9 @@ const BZIP2_MAGIC: [u8; 3] = *b"BZh";
 /// the file is called, and decompressed on the fly (concatenated members, frames and streams
 /// included).
 pub(crate) fn open_stream(path: &Path) -> Result<Stream, ReadError> {
-    let open_err = |source| ReadError::Open {
+    let open_err = |reason| ReadError::Open {
         file: path.to_path_buf(),
-        source,
+        reason,
     };
     let mut file = File::open(path).map_err(open_err)?;
     let mut magic = [0u8; 4];
@@ -172,10 +172,10 @@ impl ByteLines {
         } else {
             free
         };
-        let io_error = |source| ReadError::Io {
+        let io_error = |reason| ReadError::Io {
             file: self.file.to_path_buf(),
             line: self.line,
-            source,
+            reason,
         };
         if let Some(e) = self.pending.take() {
             return Err(io_error(e));
@@ -360,6 +360,25 @@ mod tests {
 
     fn lines(text: &'static [u8]) -> ByteLines {
         ByteLines::new(Box::new(text), Arc::from(Path::new("t.txt")))
+    }
+
+    /// The reason a file cannot be opened was printed twice under anyhow's `{:#}`: once in
+    /// the message and once more as the error's source.
+    #[test]
+    fn a_file_that_cannot_be_opened_names_its_reason_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let plain = dir.path().join("plain");
+        std::fs::write(&plain, "x").unwrap();
+        let Err(e) = open_stream(&plain.join("run.dump")) else {
+            panic!("a path below a plain file opened");
+        };
+        let ReadError::Open { reason, .. } = &e else {
+            panic!("not an open error: {e}");
+        };
+        let reason = reason.to_string();
+        let printed = format!("{:#}", anyhow::Error::new(e));
+        assert!(printed.contains("run.dump: cannot open"), "{printed}");
+        assert_eq!(printed.matches(&reason).count(), 1, "{printed}");
     }
 
     #[test]

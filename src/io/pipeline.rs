@@ -35,7 +35,7 @@ fn thread_error(e: std::io::Error) -> ReadError {
     ReadError::Io {
         file: PathBuf::from("<reader threads>"),
         line: 0,
-        source: e,
+        reason: e,
     }
 }
 
