@@ -52,12 +52,12 @@ fn outside_five_percent<'a>(
 
 /// (closure, rheology source, max |error| %, RMS %), as docs/theory.md prints them.
 const DOCUMENTED: [(&str, &str, f64, f64); 6] = [
-    ("shift_law", "hopper", 8.2, 2.5),
-    ("effective_exit_d0", "hopper", 27.3, 9.7),
-    ("fraction_law", "hopper", 46.8, 17.6),
-    ("shift_law", "paper", 24.5, 6.5),
+    ("shift_law", "hopper", 7.9, 2.7),
+    ("effective_exit_d0", "hopper", 26.9, 9.6),
+    ("fraction_law", "hopper", 46.9, 17.7),
+    ("shift_law", "paper", 24.5, 6.4),
     ("shift_law", "chute", 5.5, 2.1),
-    ("free_fall", "none", 64.8, 22.6),
+    ("free_fall", "none", 64.7, 22.2),
 ];
 
 #[test]
@@ -65,7 +65,7 @@ fn the_documented_closure_errors_of_the_full_height_study() {
     let cmp = comparison();
     assert_eq!(
         cmp.systems.len(),
-        30,
+        31,
         "systems in the study: {:?}",
         cmp.systems
     );
@@ -81,10 +81,14 @@ fn the_documented_closure_errors_of_the_full_height_study() {
         assert!((m - max).abs() < 0.05, "{closure} ({source}): max {m:.2} %");
         assert!((r - rms).abs() < 0.05, "{closure} ({source}): RMS {r:.2} %");
     }
-    // With the run's own rheology, the shift law puts every system but mu_p = 0 (S10)
-    // within 5 % of its fitted A; the true prediction (the chute's rheology, the shift law
-    // left out one system at a time) every system but S12 (+5.5 %).
-    assert_eq!(outside_five_percent(&cmp, "shift_law", "hopper"), ["S10"]);
+    // With the run's own rheology, the shift law puts every system but S8 (-5.1 %), mu_p = 0
+    // (S10, +7.9 %) and the stiffest grains (S19, +6.2 %) within 5 % of its fitted A; the true
+    // prediction (the chute's rheology, the shift law left out one system at a time) every
+    // system but S12 (+5.5 %).
+    assert_eq!(
+        outside_five_percent(&cmp, "shift_law", "hopper"),
+        ["S8", "S10", "S19"]
+    );
     assert_eq!(outside_five_percent(&cmp, "shift_law", "chute"), ["S12"]);
 
     // The free fall misses widely where theta_w, mu_p or d_p differ from the base case.
