@@ -1,5 +1,7 @@
-//! One run through the coarse-graining: find its steady-flow and static windows from the
-//! particle count, then stream its frames once more and accumulate those in the windows.
+//! One run through the coarse-graining in one pass: its frames streamed once into time blocks
+//! (only the columns the analysis uses parsed), the steady-flow and static windows found from
+//! the particle count (the count file when there is one, else the frames), and the blocks
+//! inside them averaged.
 
 use std::path::{Path, PathBuf};
 
@@ -75,6 +77,25 @@ fn stress_source(files: &RunFiles, columns: &[String]) -> StressSource {
         }
     }
     StressSource::None
+}
+
+/// The columns the coarse-graining reads besides `id` and the positions (which the reader
+/// always parses): radius or diameter, mass, velocity and, with per-atom stress, its six
+/// columns, where the dump has them. The others (type, angular velocity, forces, a per-atom
+/// stress the contact dumps make unneeded) are skipped, not parsed.
+fn analysed_columns(columns: &[String], source: &StressSource) -> Vec<String> {
+    let stress: Vec<String> = match source {
+        StressSource::PerAtom { prefix } => (1..=6).map(|k| format!("{prefix}[{k}]")).collect(),
+        _ => Vec::new(),
+    };
+    columns
+        .iter()
+        .filter(|c| {
+            ["radius", "diameter", "mass", "vx", "vy", "vz"].contains(&c.as_str())
+                || stress.contains(c)
+        })
+        .cloned()
+        .collect()
 }
 
 /// Refuses a run whose log says it ran in other units or with another time step than the
@@ -192,6 +213,13 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
     let mut warnings = Vec::new();
     let reader = DumpCustomReader::open_many(&paths(&files.particles))?.threads(opts.threads);
     let source = stress_source(files, reader.columns());
+    // A stream's columns are known only at its first frame: it is parsed whole.
+    let reader = if reader.columns().is_empty() {
+        reader
+    } else {
+        let columns = analysed_columns(reader.columns(), &source);
+        reader.only_columns(&columns)
+    };
     if source == StressSource::None {
         warnings.push(
             "no contact dumps (`dump local`) and no per-atom stress columns (`compute \
@@ -330,5 +358,35 @@ fn next_contacts(
             *spec = Some(contact_spec(&f.columns, &f.file.display().to_string())?);
         }
         return Ok(f.contacts(spec.as_ref().expect("set above"))?);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(n: &[&str]) -> Vec<String> {
+        n.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn the_analysis_parses_only_the_columns_it_uses() {
+        let lammps = names(&[
+            "id", "type", "radius", "mass", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay",
+            "omegaz", "c_sa[1]", "c_sa[2]", "c_sa[3]", "c_sa[4]", "c_sa[5]", "c_sa[6]",
+        ]);
+        let with_contacts = analysed_columns(&lammps, &StressSource::Contacts);
+        assert_eq!(with_contacts, names(&["radius", "mass", "vx", "vy", "vz"]));
+        let per_atom = StressSource::PerAtom {
+            prefix: "c_sa".into(),
+        };
+        let mut want = names(&["radius", "mass", "vx", "vy", "vz"]);
+        want.extend((1..=6).map(|k| format!("c_sa[{k}]")));
+        assert_eq!(analysed_columns(&lammps, &per_atom), want);
+        let diameters = names(&["id", "x", "y", "z", "diameter", "vx", "vy", "vz"]);
+        assert_eq!(
+            analysed_columns(&diameters, &StressSource::None),
+            names(&["diameter", "vx", "vy", "vz"])
+        );
     }
 }

@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use crate::cg::{
     Accumulator, Apex, Binning, BlockedAccumulator, CgError, CgFields, CgOptions, DeriveOptions,
-    FrameRef, GridBins, RadialBins, ShearRate, StressSource,
+    FrameRef, GridBins, PreparedFrame, RadialBins, ShearRate, StressSource,
 };
 use crate::fit::discharge::{
     CountSeries, MassFlowRate, SteadyWindow, WindowRule, detect_steady_window, mass_flow_rate,
@@ -270,15 +270,25 @@ impl RunAnalyzer {
         contacts: Option<&ContactFrame>,
     ) -> Result<(), AnalysisError> {
         let t = self.record_time(particles)?;
-        let f = FrameRef {
+        let frame = self.prepare(particles, contacts)?;
+        self.profile.add_prepared(t, &frame)?;
+        if let Some(m) = &mut self.map {
+            m.add_prepared(t, &frame)?;
+        }
+        Ok(())
+    }
+
+    /// The frame with its particles in polar form, once for the profile and the map.
+    fn prepare<'a>(
+        &self,
+        particles: &'a ParticleFrame,
+        contacts: Option<&'a ContactFrame>,
+    ) -> Result<PreparedFrame<'a>, CgError> {
+        let frame = FrameRef {
             particles,
             contacts,
         };
-        self.profile.add_frame(t, f)?;
-        if let Some(m) = &mut self.map {
-            m.add_frame(t, f)?;
-        }
-        Ok(())
+        PreparedFrame::new(frame, self.profile.options())
     }
 
     /// Adds a batch of frames (in time order) with their contacts, coarse-grained in parallel
@@ -287,20 +297,35 @@ impl RunAnalyzer {
         &mut self,
         frames: &[(&ParticleFrame, Option<&ContactFrame>)],
     ) -> Result<(), AnalysisError> {
+        use rayon::prelude::*;
         let mut t = Vec::with_capacity(frames.len());
         for (p, _) in frames {
             t.push(self.record_time(p)?);
         }
-        let refs: Vec<FrameRef> = frames
-            .iter()
-            .map(|(p, c)| FrameRef {
-                particles: p,
-                contacts: *c,
+        type Sums = (Accumulator<RadialBins>, Option<Accumulator<GridBins>>);
+        let parts: Vec<Result<Sums, CgError>> = frames
+            .par_iter()
+            .map(|&(p, c)| {
+                let frame = self.prepare(p, c)?;
+                let mut profile = self.profile.frame_accumulator();
+                profile.add_prepared(&frame)?;
+                let map = match &self.map {
+                    Some(m) => {
+                        let mut acc = m.frame_accumulator();
+                        acc.add_prepared(&frame)?;
+                        Some(acc)
+                    }
+                    None => None,
+                };
+                Ok((profile, map))
             })
             .collect();
-        self.profile.add_batch(&t, &refs)?;
-        if let Some(m) = &mut self.map {
-            m.add_batch(&t, &refs)?;
+        for (&ti, part) in t.iter().zip(parts) {
+            let (profile, map) = part?;
+            self.profile.add_accumulated(ti, &profile)?;
+            if let (Some(m), Some(acc)) = (&mut self.map, &map) {
+                m.add_accumulated(ti, acc)?;
+            }
         }
         Ok(())
     }

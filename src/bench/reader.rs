@@ -22,11 +22,10 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use rand::{Rng, SeedableRng};
-use rand_pcg::Pcg64;
 use serde::Serialize;
 
-use crate::frame::{ParticleFrame, SimBox};
+use super::wedge_dump::{ScratchDir, WedgeShape, cpu_seconds, generate};
+use crate::frame::ParticleFrame;
 use crate::io::{DumpCustomReader, DumpCustomWriter};
 
 /// Arguments of `bench reader`.
@@ -101,95 +100,6 @@ pub struct ReaderResult {
     pub error: Option<String>,
 }
 
-/// Rounds to 6 significant digits, as `%g` prints.
-fn g6(v: f64) -> f64 {
-    if v == 0.0 || !v.is_finite() {
-        return v;
-    }
-    let k = 5 - v.abs().log10().floor() as i32;
-    if (0..=22).contains(&k) {
-        let s = 10f64.powi(k);
-        (v * s).round() / s
-    } else if (-22..0).contains(&k) {
-        let s = 10f64.powi(-k);
-        (v / s).round() * s
-    } else {
-        v
-    }
-}
-
-/// A wedge-like frame: particles in a 60-degree wedge (apex at the origin, axis +z, periodic
-/// y of 1 cm), radial inflow v_r = -A/r plus noise, stress-like values.
-fn wedge_frame(rng: &mut Pcg64, timestep: u64, n: usize) -> ParticleFrame {
-    let half = 30f64.to_radians();
-    let (r1, ly, a_flux) = (1.0, 1.0, 5.0);
-    // Fill radius so that n particles of ~0.1 cm sit at packing ~0.6.
-    let area = n as f64 * 0.1f64.powi(3) / 0.6 / ly;
-    let r2 = (r1 * r1 + area / half).sqrt();
-    let mut f = ParticleFrame {
-        timestep,
-        time: None,
-        sim_box: SimBox {
-            lo: [-r2 * half.sin() - 0.1, 0.0, -0.1],
-            hi: [r2 * half.sin() + 0.1, ly, r2 + 0.1],
-            tilt: None,
-            boundary: ["ff".into(), "pp".into(), "ff".into()],
-        },
-        ..ParticleFrame::default()
-    };
-    let mut radius = Vec::with_capacity(n);
-    let mut mass = Vec::with_capacity(n);
-    let mut vel = Vec::with_capacity(n);
-    let mut stress: Vec<Vec<f64>> = (0..6).map(|_| Vec::with_capacity(n)).collect();
-    let mut types = Vec::with_capacity(n);
-    for k in 0..n {
-        let r = (r1 * r1 + rng.random::<f64>() * (r2 * r2 - r1 * r1)).sqrt();
-        let th = (rng.random::<f64>() * 2.0 - 1.0) * half;
-        let y = rng.random::<f64>() * ly;
-        let rad = 0.05 * (0.9 + 0.2 * rng.random::<f64>());
-        f.id.push(k as u64 + 1);
-        types.push(1 + (k % 2) as u32);
-        radius.push(g6(rad));
-        mass.push(g6(2.5 * 4.0 / 3.0 * std::f64::consts::PI * rad.powi(3)));
-        f.pos.push([g6(r * th.sin()), g6(y), g6(r * th.cos())]);
-        let vr = -a_flux / r * (1.0 + 0.1 * (rng.random::<f64>() - 0.5));
-        vel.push([
-            g6(vr * th.sin() + 0.5 * (rng.random::<f64>() - 0.5)),
-            g6(0.3 * (rng.random::<f64>() - 0.5)),
-            g6(vr * th.cos() + 0.5 * (rng.random::<f64>() - 0.5)),
-        ]);
-        let p = 981.0 * 2.5 * 0.6 * (r2 - r) * 5e-4;
-        for (c, s) in stress.iter_mut().enumerate() {
-            let scale = if c < 3 { -p } else { 0.2 * p };
-            s.push(g6(scale * (1.0 + 0.5 * (rng.random::<f64>() - 0.5))));
-        }
-    }
-    f.atom_type = Some(types);
-    f.radius = Some(radius);
-    f.mass = Some(mass);
-    f.vel = Some(vel);
-    for (c, s) in stress.into_iter().enumerate() {
-        f.extra.insert(format!("c_s[{}]", c + 1), s);
-    }
-    f
-}
-
-/// Writes a dump of at least `bytes` bytes; `counts` gives the atom count of frame k.
-fn generate(path: &Path, bytes: u64, counts: impl Fn(usize) -> usize) -> Result<(u64, u64)> {
-    let mut rng = Pcg64::seed_from_u64(2026);
-    let mut w = DumpCustomWriter::create(path)?;
-    let (mut frames, mut atoms) = (0u64, 0u64);
-    while std::fs::metadata(path).map_or(0, |m| m.len()) < bytes {
-        let n = counts(frames as usize);
-        w.write_frame(&wedge_frame(&mut rng, frames * 1000, n))?;
-        frames += 1;
-        atoms += n as u64;
-        // The writer buffers; the size check lags by at most its buffer (1 MiB).
-    }
-    w.finish()?;
-    Ok((frames, atoms))
-}
-
 /// Rows `range` of a frame.
 fn frame_rows(f: &ParticleFrame, range: std::ops::Range<usize>) -> ParticleFrame {
     let cut = |v: &Option<Vec<f64>>| v.as_ref().map(|v| v[range.clone()].to_vec());
@@ -232,18 +142,6 @@ fn split_into_ranks(dump: &Path, dir: &Path, ranks: usize, suffix: &str) -> Resu
         }
     }
     Ok(bytes)
-}
-
-/// CPU time of this process, user + system, all threads (s), from `/proc/self/stat` (in
-/// USER_HZ = 100 ticks on Linux). On a shared machine wall time counts other processes' use of
-/// the cores; CPU time gives the reader's own cost, hence its throughput per core.
-fn cpu_seconds() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
-    let rest = &stat[stat.rfind(')')? + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
-    Some(ticks / 100.0)
 }
 
 /// Wall times (sorted) and the CPU time of the fastest-CPU repetition.
@@ -438,41 +336,16 @@ impl Ratio {
     }
 }
 
-/// A scratch directory removed when dropped (also when the benchmark fails part way), unless
-/// `keep` is set.
-struct ScratchDir(PathBuf, bool);
-
-impl ScratchDir {
-    fn create(base: &Path, keep: bool) -> Result<Self> {
-        let dir = base.join(format!("hopper-fit-bench-reader-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        Ok(ScratchDir(dir, keep))
-    }
-    fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for ScratchDir {
-    fn drop(&mut self) {
-        if self.1 {
-            eprintln!("kept the generated dumps in {}", self.0.display());
-            return;
-        }
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
 /// Runs the benchmark.
 pub fn run(a: BenchReaderArgs) -> Result<()> {
     let base = a.dir.clone().unwrap_or_else(std::env::temp_dir);
-    let tmp = ScratchDir::create(&base, a.keep)?;
+    let tmp = ScratchDir::create(&base, "reader", a.keep)?;
     let bytes = (a.size_mb * 1e6) as u64;
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let changing = tmp.path().join("wedge_changing.dump");
     let t0 = Instant::now();
     let discharge = |k: usize| 40_000 - (k * 1_500) % 36_000;
-    let (frames_c, atoms_c) = generate(&changing, bytes, discharge)?;
+    let (frames_c, atoms_c) = generate(&changing, &WedgeShape::READER, (bytes, 0), discharge)?;
     let size_c = std::fs::metadata(&changing)?.len();
     eprintln!(
         "generated {} ({:.1} MB, {frames_c} frames, 40000 -> 4000 atoms) in {:.1} s",
@@ -555,7 +428,7 @@ pub fn run(a: BenchReaderArgs) -> Result<()> {
     let mut frames_k = None;
     if a.against_python {
         let constant = tmp.path().join("wedge_constant.dump");
-        let (frames, atoms) = generate(&constant, bytes, |_| 4173)?;
+        let (frames, atoms) = generate(&constant, &WedgeShape::READER, (bytes, 0), |_| 4173)?;
         let size = std::fs::metadata(&constant)?.len();
         frames_k = Some(frames);
         eprintln!(

@@ -20,95 +20,10 @@ use rayon::prelude::*;
 use super::CgError;
 use super::bins::{Binning, MAX_STENCIL, StencilNode};
 use super::fields::{CgFields, DeriveOptions};
-use super::polar::{Apex, PolarPoint};
+use super::options::{CgOptions, FrameRef, StressSource};
+use super::polar::PolarPoint;
+use super::prepared::{PolarParticle, PolarParticles, PreparedFrame};
 use crate::frame::{ContactFrame, ParticleFrame};
-
-/// Where the contact part of the stress comes from. Written in `fits.json` (and read back) as
-/// `Contacts`, `None` or `PerAtom { prefix: "c_sa" }` ([`std::fmt::Display`]).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub enum StressSource {
-    /// Eq. 24 from the contact list (`dump local` or the native DEM). Each pair must appear
-    /// once; each contact's F_ij (x) r_ij is shared among the bins its branch vector passes
-    /// through in proportion to the length inside each (see [`Accumulator::add_frame`]).
-    Contacts,
-    /// From LAMMPS `compute stress/atom` columns `{prefix}[1]..{prefix}[6]` (xx, yy, zz, xy,
-    /// xz, yz), which hold -(stress x volume) including the kinetic term m v v with the raw
-    /// velocity and excluding wall forces. The contact part is recovered per atom as
-    /// W = -S - m v v and assigned to the atom's bin; the streaming part is then computed from
-    /// the fluctuations as with contacts.
-    PerAtom {
-        /// Column prefix, e.g. `c_sa`.
-        prefix: String,
-    },
-    /// Streaming stress only (no contact data).
-    #[default]
-    None,
-}
-
-impl std::fmt::Display for StressSource {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Contacts => f.write_str("Contacts"),
-            Self::PerAtom { prefix } => write!(f, "PerAtom {{ prefix: \"{prefix}\" }}"),
-            Self::None => f.write_str("None"),
-        }
-    }
-}
-
-impl serde::Serialize for StressSource {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_str(self)
-    }
-}
-
-impl<'de> serde::Deserialize<'de> for StressSource {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        let text = String::deserialize(d)?;
-        Self::parse(&text).ok_or_else(|| {
-            serde::de::Error::custom(format!(
-                "unknown stress source `{text}` (expected Contacts, None or PerAtom {{ prefix: \"...\" }})"
-            ))
-        })
-    }
-}
-
-impl StressSource {
-    /// The inverse of its [`std::fmt::Display`] text, which `fits.json` records.
-    pub fn parse(text: &str) -> Option<Self> {
-        match text.trim() {
-            "Contacts" => Some(Self::Contacts),
-            "None" => Some(Self::None),
-            t => {
-                let inner = t
-                    .strip_prefix("PerAtom { prefix: \"")?
-                    .strip_suffix("\" }")?;
-                Some(Self::PerAtom {
-                    prefix: inner.to_string(),
-                })
-            }
-        }
-    }
-}
-
-/// Options of the coarse-graining.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct CgOptions {
-    /// Apex of the wedge in simulation coordinates.
-    pub apex: Apex,
-    /// Source of the contact stress.
-    pub stress: StressSource,
-    /// Particle density (g/cm^3), used for masses when the frame has no `mass` column.
-    pub rho_p: f64,
-}
-
-/// A borrowed frame with its contact list, the unit of work of [`accumulate_par`].
-#[derive(Debug, Clone, Copy)]
-pub struct FrameRef<'a> {
-    /// Particles.
-    pub particles: &'a ParticleFrame,
-    /// Contacts of the same timestep, when the stress source needs them.
-    pub contacts: Option<&'a ContactFrame>,
-}
 
 // Offsets in a bin's block of sums.
 const COUNT: usize = 0;
@@ -120,6 +35,9 @@ const CONTACT: usize = 15; // 9: sum F (x) r, shared by branch length
 const ATOM: usize = 24; // 9: sum of per-atom contact virials
 const S1: usize = 33; // 3 per slot
 
+/// `rows` entry of a bin that keeps no sums.
+const NO_ROW: u32 = u32::MAX;
+
 /// Per-bin sums over the frames of a window.
 #[derive(Debug, Clone)]
 pub struct Accumulator<B: Binning> {
@@ -127,10 +45,23 @@ pub struct Accumulator<B: Binning> {
     options: CgOptions,
     slots: usize,
     stride: usize,
+    /// Row of each bin's sums in `sums`, or [`NO_ROW`]: a bin wholly outside the wedge
+    /// (volume 0, half the squares of a map) has no fields and keeps no sums, so a map's
+    /// blocks take half the memory (and the page faults of first touching it).
+    rows: Vec<u32>,
     sums: Vec<f64>,
     frames: u64,
     particles_seen: u64,
     particles_binned: u64,
+}
+
+/// `n` zeros, written rather than taken from the system's zeroed pages: every row of sums is
+/// added to, and the first addition to a lazily zeroed page would fault twice (its read maps
+/// the shared zero page, its write then copies it), once when the zeros are written.
+fn zeroed(n: usize) -> Vec<f64> {
+    let mut v = Vec::with_capacity(n);
+    v.resize(n, 0.0);
+    v
 }
 
 fn tensor_add(dst: &mut [f64], t: &[[f64; 3]; 3], scale: f64) {
@@ -146,17 +77,59 @@ impl<B: Binning> Accumulator<B> {
     pub fn new(bins: B, options: CgOptions) -> Self {
         let slots = bins.slots();
         let stride = S1 + 3 * slots + slots * slots;
-        let sums = vec![0.0; stride * bins.n_bins()];
+        let mut n_rows = 0;
+        let rows: Vec<u32> = (0..bins.n_bins())
+            .map(|b| {
+                if bins.volume(b) > 0.0 {
+                    n_rows += 1;
+                    n_rows - 1
+                } else {
+                    NO_ROW
+                }
+            })
+            .collect();
+        let sums = zeroed(stride * n_rows as usize);
         Self {
             bins,
             options,
             slots,
             stride,
+            rows,
             sums,
             frames: 0,
             particles_seen: 0,
             particles_binned: 0,
         }
+    }
+
+    /// An accumulator with the same bins and options and no frame (its sums zeroed, not
+    /// copied from an empty one).
+    pub fn empty_like(&self) -> Self {
+        Self {
+            bins: self.bins.clone(),
+            options: self.options.clone(),
+            slots: self.slots,
+            stride: self.stride,
+            rows: self.rows.clone(),
+            sums: zeroed(self.sums.len()),
+            frames: 0,
+            particles_seen: 0,
+            particles_binned: 0,
+        }
+    }
+
+    /// Where bin `b`'s sums start in `sums`; `None` for a bin that keeps none.
+    fn offset(&self, b: usize) -> Option<usize> {
+        let row = self.rows[b];
+        (row != NO_ROW).then(|| row as usize * self.stride)
+    }
+
+    /// Empties it of frames, keeping its bins, options and memory.
+    pub fn clear(&mut self) {
+        self.sums.fill(0.0);
+        self.frames = 0;
+        self.particles_seen = 0;
+        self.particles_binned = 0;
     }
 
     /// The bin layout.
@@ -194,57 +167,24 @@ impl<B: Binning> Accumulator<B> {
         particles: &ParticleFrame,
         contacts: Option<&ContactFrame>,
     ) -> Result<(), CgError> {
-        let ts = particles.timestep;
-        let n = particles.len();
-        let check = |name: &str, len: usize| {
-            if len != n {
-                Err(CgError::ColumnLength {
-                    timestep: ts,
-                    column: name.to_string(),
-                    got: len,
-                    expected: n,
-                })
-            } else {
-                Ok(())
-            }
+        let frame = FrameRef {
+            particles,
+            contacts,
         };
-        check("x y z", particles.pos.len())?;
-        let radius = particles.radius.as_ref().ok_or(CgError::MissingColumn {
-            timestep: ts,
-            column: "radius".into(),
-            why: "particle volumes for the solid fraction, Eq. 21",
-        })?;
-        check("radius", radius.len())?;
-        let vel = particles.vel.as_ref().ok_or(CgError::MissingColumn {
-            timestep: ts,
-            column: "vx vy vz".into(),
-            why: "mean velocity and streaming stress, Eqs. 22-23",
-        })?;
-        check("vx vy vz", vel.len())?;
-        if let Some(m) = &particles.mass {
-            check("mass", m.len())?;
+        self.add_prepared(&PreparedFrame::new(frame, &self.options)?)
+    }
+
+    /// [`add_frame`](Self::add_frame) with the particles already in polar form, as several
+    /// binnings of one frame share them.
+    pub fn add_prepared(&mut self, prepared: &PreparedFrame<'_>) -> Result<(), CgError> {
+        if prepared.options != self.options {
+            return Err(CgError::LayoutMismatch(
+                "the frame was prepared with other coarse-graining options".into(),
+            ));
         }
-        let atom_cols: Option<Vec<&Vec<f64>>> = match &self.options.stress {
-            StressSource::PerAtom { prefix } => {
-                let mut cols = Vec::with_capacity(6);
-                for k in 1..=6 {
-                    let name = format!("{prefix}[{k}]");
-                    let c = particles
-                        .extra
-                        .get(&name)
-                        .ok_or_else(|| CgError::MissingColumn {
-                            timestep: ts,
-                            column: name.clone(),
-                            why: "per-atom stress (compute stress/atom)",
-                        })?;
-                    check(&name, c.len())?;
-                    cols.push(c);
-                }
-                Some(cols)
-            }
-            _ => None,
-        };
-        let contacts = match (&self.options.stress, contacts) {
+        let particles = prepared.frame.particles;
+        let ts = particles.timestep;
+        let contacts = match (&self.options.stress, prepared.frame.contacts) {
             (StressSource::Contacts, None) => {
                 return Err(CgError::Contacts {
                     timestep: ts,
@@ -261,64 +201,9 @@ impl<B: Binning> Accumulator<B> {
             (StressSource::Contacts, Some(c)) => Some(c),
             _ => None,
         };
-
-        let stride = self.stride;
-        let slots = self.slots;
-        let mut stencil = [StencilNode::default(); MAX_STENCIL];
-        let apex = self.options.apex;
-        let mut binned = 0u64;
-        for i in 0..n {
-            let p = apex.polar(particles.pos[i]);
-            let Some(b) = self.bins.locate(&p) else {
-                continue;
-            };
-            binned += 1;
-            let rad = radius[i];
-            let vp = 4.0 / 3.0 * std::f64::consts::PI * rad * rad * rad;
-            let m = particles
-                .mass
-                .as_ref()
-                .map_or(self.options.rho_p * vp, |m| m[i]);
-            let v = p.vector(vel[i]);
-            let k = self.bins.stencil(b, &p, &mut stencil);
-            let s = &mut self.sums[b * stride..(b + 1) * stride];
-            s[COUNT] += 1.0;
-            s[VOL] += vp;
-            s[MASS] += m;
-            for a in 0..3 {
-                s[VEL + a] += v[a];
-                for c in 0..3 {
-                    s[MVV + 3 * a + c] += m * v[a] * v[c];
-                }
-            }
-            for na in &stencil[..k] {
-                for c in 0..3 {
-                    s[S1 + 3 * na.slot + c] += m * na.weight * v[c];
-                }
-                for nb in &stencil[..k] {
-                    s[S1 + 3 * slots + na.slot * slots + nb.slot] += m * na.weight * nb.weight;
-                }
-            }
-            if let Some(cols) = &atom_cols {
-                // S = -(m v v + W) in LAMMPS order xx, yy, zz, xy, xz, yz.
-                let st = [
-                    cols[0][i], cols[1][i], cols[2][i], cols[3][i], cols[4][i], cols[5][i],
-                ];
-                let u = vel[i];
-                let full = [
-                    [st[0], st[3], st[4]],
-                    [st[3], st[1], st[5]],
-                    [st[4], st[5], st[2]],
-                ];
-                let mut w = [[0.0; 3]; 3];
-                for a in 0..3 {
-                    for c in 0..3 {
-                        w[a][c] = -full[a][c] - m * u[a] * u[c];
-                    }
-                }
-                tensor_add(&mut s[ATOM..ATOM + 9], &p.tensor(&w), 1.0);
-            }
-        }
+        let polar = &prepared.polar;
+        let n = polar.len();
+        let binned = self.add_particles(polar);
         if let Some(cf) = contacts {
             self.add_contacts(particles, cf)?;
         }
@@ -326,6 +211,72 @@ impl<B: Binning> Accumulator<B> {
         self.particles_seen += n as u64;
         self.particles_binned += binned;
         Ok(())
+    }
+
+    /// The particle sums of one frame; returns how many particles lie inside a bin.
+    fn add_particles(&mut self, polar: &PolarParticles) -> u64 {
+        let virial = polar.has_contact_virial;
+        let mut stencil = [StencilNode::default(); MAX_STENCIL];
+        let mut binned = 0;
+        for p in &polar.particles {
+            if let Some(b) = self.bins.locate(&p.point) {
+                if self.add_particle(b, p, virial, &mut stencil) {
+                    binned += 1;
+                }
+            }
+        }
+        binned
+    }
+
+    /// One particle's sums, in bin `b`; `false` if the bin keeps none. The products are formed as in Eqs. 22-23 read left to
+    /// right (m v_a v_c as (m v_a) v_c, m w_k w_l as (m w_k) w_l), with the common factors
+    /// taken out of the loops.
+    fn add_particle(
+        &mut self,
+        b: usize,
+        p: &PolarParticle,
+        virial: bool,
+        stencil: &mut [StencilNode; MAX_STENCIL],
+    ) -> bool {
+        let Some(at) = self.offset(b) else {
+            return false;
+        };
+        let slots = self.slots;
+        let k = self.bins.stencil(b, &p.point, stencil);
+        let s = &mut self.sums[at..at + self.stride];
+        let (head, rest) = s.split_at_mut(S1);
+        let head: &mut [f64; S1] = head.try_into().expect("S1 sums before the stencil's");
+        let (s1, s2) = rest.split_at_mut(3 * slots);
+        let (m, v) = (p.mass, p.velocity);
+        head[COUNT] += 1.0;
+        head[VOL] += p.volume;
+        head[MASS] += m;
+        for a in 0..3 {
+            head[VEL + a] += v[a];
+            let mv = m * v[a];
+            for c in 0..3 {
+                head[MVV + 3 * a + c] += mv * v[c];
+            }
+        }
+        for na in &stencil[..k] {
+            let mw = m * na.weight;
+            let s1_node = &mut s1[3 * na.slot..3 * na.slot + 3];
+            for c in 0..3 {
+                s1_node[c] += mw * v[c];
+            }
+            let s2_row = &mut s2[na.slot * slots..(na.slot + 1) * slots];
+            for nb in &stencil[..k] {
+                s2_row[nb.slot] += mw * nb.weight;
+            }
+        }
+        if virial {
+            for (a, row) in p.contact_virial.iter().enumerate() {
+                for c in 0..3 {
+                    head[ATOM + 3 * a + c] += row[c];
+                }
+            }
+        }
+        true
     }
 
     fn add_contacts(
@@ -360,7 +311,6 @@ impl<B: Binning> Accumulator<B> {
             }
         };
         let apex = self.options.apex;
-        let stride = self.stride;
         let mut ts = Vec::with_capacity(8);
         for c in &cf.contacts {
             let k = lookup(c.i).ok_or_else(|| CgError::Contacts {
@@ -387,13 +337,9 @@ impl<B: Binning> Accumulator<B> {
                 let tm = 0.5 * (w[0] + w[1]);
                 let mid =
                     PolarPoint::from_xz([a[0] + tm * (b[0] - a[0]), a[1] + tm * (b[1] - a[1])]);
-                if let Some(bin) = self.bins.locate(&mid) {
+                if let Some(at) = self.bins.locate(&mid).and_then(|b| self.offset(b)) {
                     let d = mid.dyad(c.force, c.branch);
-                    tensor_add(
-                        &mut self.sums[bin * stride + CONTACT..bin * stride + CONTACT + 9],
-                        &d,
-                        frac,
-                    );
+                    tensor_add(&mut self.sums[at + CONTACT..at + CONTACT + 9], &d, frac);
                 }
             }
         }
@@ -434,9 +380,14 @@ impl<B: Binning> Accumulator<B> {
         let nf = self.frames as f64;
         let stride = self.stride;
         let slots = self.slots;
+        let no_sums = vec![0.0; stride];
+        let sums_of = |b: usize| match self.offset(b) {
+            Some(at) => &self.sums[at..at + stride],
+            None => &no_sums[..],
+        };
         let mean_v: Vec<[f64; 3]> = (0..nb)
             .map(|b| {
-                let s = &self.sums[b * stride..];
+                let s = sums_of(b);
                 let c = s[COUNT];
                 if c > 0.0 {
                     [s[VEL] / c, s[VEL + 1] / c, s[VEL + 2] / c]
@@ -447,7 +398,7 @@ impl<B: Binning> Accumulator<B> {
             .collect();
         let mut f = CgFields::with_len(nb);
         for b in 0..nb {
-            let s = &self.sums[b * stride..(b + 1) * stride];
+            let s = sums_of(b);
             let vol = self.bins.volume(b);
             let centre = self.bins.centre(b);
             let pc = self.bins.polar_centre(b);
@@ -561,18 +512,72 @@ pub fn accumulate_par<B: Binning + PartialEq>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::cg::Apex;
+
+    fn options() -> CgOptions {
+        CgOptions {
+            apex: Apex::default(),
+            stress: StressSource::None,
+            rho_p: 2.5,
+        }
+    }
+
+    /// One grain in the middle of a 60-degree wedge's grid and one beyond its wall.
+    fn frame_with_a_grain_inside_a_wall() -> ParticleFrame {
+        ParticleFrame {
+            id: vec![1, 2],
+            pos: vec![[0.05, 0.0, 2.05], [1.95, 0.0, 2.05]],
+            radius: Some(vec![0.05, 0.05]),
+            vel: Some(vec![[0.0, 0.0, -1.0], [0.0, 0.0, -1.0]]),
+            ..ParticleFrame::default()
+        }
+    }
 
     #[test]
-    fn stress_source_debug_text_parses_back() {
-        for s in [
-            StressSource::Contacts,
-            StressSource::None,
-            StressSource::PerAtom {
-                prefix: "c_sa".into(),
-            },
-        ] {
-            assert_eq!(StressSource::parse(&format!("{s:?}")), Some(s));
-        }
-        assert_eq!(StressSource::parse("contacts?"), None);
+    fn a_grid_keeps_sums_only_for_squares_inside_the_wedge() {
+        let grid = crate::cg::GridBins::new(-2.0, 1.0, 0.1, 40, 20, 60f64.to_radians(), 1.0);
+        let inside = (0..grid.n_bins()).filter(|&b| grid.volume(b) > 0.0).count();
+        assert!(inside < grid.n_bins());
+        let mut acc = Accumulator::new(grid, options());
+        assert_eq!(acc.sums.len(), inside * acc.stride);
+        acc.add_frame(&frame_with_a_grain_inside_a_wall(), None)
+            .unwrap();
+        // The grain beyond the wall (x = 1.95 at z = 2.05: theta = 43.6 deg > 30) is in a
+        // square of volume 0, which has no fields: it is seen, not binned.
+        assert_eq!(acc.particle_frames(), (2, 1));
+        let f = acc.finish().unwrap();
+        let outside = acc.bins().locate(&Apex::default().polar([1.95, 0.0, 2.05]));
+        let b = outside.expect("on the grid");
+        assert_eq!(acc.bins().volume(b), 0.0);
+        assert!(f.v_r[b].is_nan() && f.phi[b].is_nan());
+        let mid = acc
+            .bins()
+            .locate(&Apex::default().polar([0.05, 0.0, 2.05]))
+            .unwrap();
+        assert_eq!(f.samples[mid], 1.0);
+        assert!((f.v_r[mid] + 1.0).abs() < 0.01);
+    }
+
+    #[test]
+    fn a_frame_prepared_with_other_options_is_refused() {
+        let bins = crate::cg::RadialBins::from_exit(1.0, 3.0, 0.1, 1.0, 1.0);
+        let mut acc = Accumulator::new(bins, options());
+        let frame = frame_with_a_grain_inside_a_wall();
+        let other = CgOptions {
+            rho_p: 1.0,
+            ..options()
+        };
+        let fr = FrameRef {
+            particles: &frame,
+            contacts: None,
+        };
+        let prepared = PreparedFrame::new(fr, &other).unwrap();
+        assert!(matches!(
+            acc.add_prepared(&prepared),
+            Err(CgError::LayoutMismatch(_))
+        ));
+        let prepared = PreparedFrame::new(fr, &options()).unwrap();
+        acc.add_prepared(&prepared).unwrap();
+        assert_eq!(acc.frames(), 1);
     }
 }

@@ -12,13 +12,17 @@ mod average;
 mod bins;
 mod error;
 mod fields;
+mod options;
 mod polar;
+mod prepared;
 mod window;
 
-pub use accumulate::{Accumulator, CgOptions, FrameRef, StressSource, accumulate_par};
+pub use accumulate::{Accumulator, accumulate_par};
 pub use average::{ErrorSource, RunAverage, average_blocks, average_runs};
 pub use bins::{Binning, GridBins, MAX_STENCIL, RadialBins, StencilNode, square_in_wedge_area};
 pub use error::CgError;
 pub use fields::{CgFields, DeriveOptions, Layout, ShearRate};
+pub use options::{CgOptions, FrameRef, StressSource};
 pub use polar::{Apex, PolarPoint};
+pub use prepared::{PolarParticle, PolarParticles, PreparedFrame};
 pub use window::BlockedAccumulator;

@@ -69,21 +69,25 @@ impl PolarPoint {
         ]
     }
 
-    /// Polar components T'_ab = e_a . T . e_b of a Cartesian tensor (row-major).
+    /// Polar components T'_ab = e_a . T . e_b of a Cartesian tensor (row-major). Only the
+    /// basis's non-zero entries enter (e_r and e_theta lie in the (x, z) plane, e_y is the
+    /// y axis), summed in the order of the full double sum over i and j, so the result is the
+    /// full sum's.
     pub fn tensor(&self, t: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-        let e = self.basis();
+        // (x, z) components of e_r and e_theta.
+        let e = [[self.sin, self.cos], [self.cos, -self.sin]];
+        let (xx, xz, zx, zz) = (t[0][0], t[0][2], t[2][0], t[2][2]);
         let mut out = [[0.0; 3]; 3];
-        for a in 0..3 {
-            for b in 0..3 {
-                let mut s = 0.0;
-                for i in 0..3 {
-                    for j in 0..3 {
-                        s += e[a][i] * t[i][j] * e[b][j];
-                    }
-                }
-                out[a][b] = s;
+        for a in 0..2 {
+            let [ax, az] = e[a];
+            for b in 0..2 {
+                let [bx, bz] = e[b];
+                out[a][b] = 0.0 + ax * xx * bx + ax * xz * bz + az * zx * bx + az * zz * bz;
             }
+            out[a][2] = 0.0 + ax * t[0][1] + az * t[2][1];
+            out[2][a] = 0.0 + t[1][0] * e[a][0] + t[1][2] * e[a][1];
         }
+        out[2][2] = 0.0 + t[1][1];
         out
     }
 
@@ -126,5 +130,53 @@ mod tests {
         }
         let d = p.dyad([1.0, 0.0, 3.0], [0.5, 0.0, -1.0]);
         assert!((d[0][0] + d[1][1] - (0.5 - 3.0)).abs() < 1e-12);
+    }
+
+    /// The double sum over every Cartesian pair, in order, which `tensor` shortens.
+    fn tensor_by_the_full_sum(p: &PolarPoint, t: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+        let e = p.basis();
+        let mut out = [[0.0; 3]; 3];
+        for a in 0..3 {
+            for b in 0..3 {
+                let mut s = 0.0;
+                for i in 0..3 {
+                    for j in 0..3 {
+                        s += e[a][i] * t[i][j] * e[b][j];
+                    }
+                }
+                out[a][b] = s;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn tensor_is_the_full_double_sum_to_the_bit() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..2000 {
+            let p = PolarPoint::from_xz([3.0 * next(), 5.0 * next()]);
+            let mut t = [[0.0; 3]; 3];
+            for row in &mut t {
+                for x in row.iter_mut() {
+                    *x = 1e3 * next();
+                }
+            }
+            let (fast, full) = (p.tensor(&t), tensor_by_the_full_sum(&p, &t));
+            for a in 0..3 {
+                for b in 0..3 {
+                    assert_eq!(
+                        fast[a][b].to_bits(),
+                        full[a][b].to_bits(),
+                        "{a}{b} at {p:?}"
+                    );
+                }
+            }
+        }
     }
 }

@@ -3,8 +3,10 @@
 //! one pass, memory one accumulator per block.
 
 use super::CgError;
-use super::accumulate::{Accumulator, FrameRef};
+use super::accumulate::Accumulator;
 use super::bins::Binning;
+use super::options::{CgOptions, FrameRef};
+use super::prepared::PreparedFrame;
 
 /// Accumulators over consecutive blocks of `block_frames` frames, each with its time span.
 /// When there would be more than `max_blocks` blocks, neighbouring blocks are merged pairwise
@@ -16,6 +18,9 @@ pub struct BlockedAccumulator<B: Binning> {
     block_frames: usize,
     max_blocks: usize,
     blocks: Vec<Block<B>>,
+    /// Accumulators freed by a merge, reused for the next blocks: zeroing one costs less than
+    /// the page faults of fresh memory, megabytes for a full-scale map.
+    spare: Vec<Accumulator<B>>,
 }
 
 #[derive(Debug, Clone)]
@@ -34,7 +39,13 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
             block_frames: block_frames.max(1),
             max_blocks: max_blocks.max(2),
             blocks: Vec::new(),
+            spare: Vec::new(),
         }
+    }
+
+    /// The coarse-graining options of the blocks.
+    pub fn options(&self) -> &CgOptions {
+        self.template.options()
     }
 
     /// Frames per block now.
@@ -55,6 +66,7 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
                 if let Some(b) = it.next() {
                     a.acc.merge(&b.acc)?;
                     a.t_last = b.t_last;
+                    self.spare.push(b.acc);
                 }
                 self.blocks.push(a);
             }
@@ -66,16 +78,34 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
                 }
             }
         }
+        let acc = match self.spare.pop() {
+            Some(mut a) => {
+                a.clear();
+                a
+            }
+            None => self.template.empty_like(),
+        };
         self.blocks.push(Block {
             t_first: t,
             t_last: t,
-            acc: self.template.clone(),
+            acc,
         });
         Ok(())
     }
 
     /// Adds a frame taken at time `t` (frames in time order).
     pub fn add_frame(&mut self, t: f64, frame: FrameRef<'_>) -> Result<(), CgError> {
+        self.add_prepared(t, &PreparedFrame::new(frame, self.options())?)
+    }
+
+    /// [`add_frame`](Self::add_frame) with the particles already in polar form.
+    pub fn add_prepared(&mut self, t: f64, frame: &PreparedFrame<'_>) -> Result<(), CgError> {
+        self.current_block(t)?.add_prepared(frame)
+    }
+
+    /// The block that a frame at time `t` goes into (a new one when the last is full), its
+    /// span extended to `t`.
+    fn current_block(&mut self, t: f64) -> Result<&mut Accumulator<B>, CgError> {
         let start_new = self
             .blocks
             .last()
@@ -84,9 +114,20 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
             self.push_block(t)?;
         }
         let b = self.blocks.last_mut().expect("a block exists");
-        b.acc.add_frame(frame.particles, frame.contacts)?;
         b.t_last = t;
-        Ok(())
+        Ok(&mut b.acc)
+    }
+
+    /// An empty accumulator of this layout, for one frame to go into [`add_accumulated`]
+    /// (Self::add_accumulated).
+    pub fn frame_accumulator(&self) -> Accumulator<B> {
+        self.template.empty_like()
+    }
+
+    /// Adds the sums of one frame taken at time `t`, accumulated apart (e.g. on another
+    /// thread) in an accumulator from [`frame_accumulator`](Self::frame_accumulator).
+    pub fn add_accumulated(&mut self, t: f64, frame: &Accumulator<B>) -> Result<(), CgError> {
+        self.current_block(t)?.merge(frame)
     }
 
     /// Adds a batch of frames (times `t`, in order) in parallel: each frame is accumulated on
@@ -96,23 +137,13 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
         let parts: Vec<Result<Accumulator<B>, CgError>> = frames
             .par_iter()
             .map(|f| {
-                let mut a = self.template.clone();
+                let mut a = self.frame_accumulator();
                 a.add_frame(f.particles, f.contacts)?;
                 Ok(a)
             })
             .collect();
         for (&ti, part) in t.iter().zip(parts) {
-            let part = part?;
-            let start_new = self
-                .blocks
-                .last()
-                .is_none_or(|b| b.acc.frames() as usize >= self.block_frames);
-            if start_new {
-                self.push_block(ti)?;
-            }
-            let b = self.blocks.last_mut().expect("a block exists");
-            b.acc.merge(&part)?;
-            b.t_last = ti;
+            self.add_accumulated(ti, &part?)?;
         }
         Ok(())
     }

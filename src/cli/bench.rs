@@ -5,7 +5,7 @@ use anyhow::Result;
 use clap::{Args, Subcommand};
 
 use super::SceneArgs;
-use crate::bench::{dem, reader, settings, theory};
+use crate::bench::{analysis, dem, reader, settings, theory};
 
 /// `bench dem` with its scene.
 #[derive(Debug, Args)]
@@ -35,6 +35,9 @@ pub enum BenchCommand {
     /// The `dump custom` reader: MB/s and frames/s on one thread and on all, on a generated
     /// wedge-like dump; with --against-python, OVITO and MDAnalysis on the same file.
     Reader(reader::BenchReaderArgs),
+    /// The main job (`hopper-fit --dumps`) against its own reader on one generated full-scale
+    /// discharge, in the same run: MB/s of each and their ratio, on one thread and on all.
+    Analysis(analysis::BenchAnalysisArgs),
     /// The theory solvers: Eq. 18 (Dopri5, Dop853) and Eq. 19 per tolerance, error against a
     /// tight reference, work and time per solve; time per Savage profile point.
     Theory(theory::BenchTheoryArgs),
@@ -50,6 +53,7 @@ pub enum BenchCommand {
 pub fn run(c: BenchCommand) -> Result<()> {
     match c {
         BenchCommand::Reader(a) => reader::run(a),
+        BenchCommand::Analysis(a) => analysis::run(a),
         BenchCommand::Theory(a) => theory::run(a),
         BenchCommand::Dem(a) => {
             let BenchDem { scene, mut bench } = *a;
