@@ -87,6 +87,10 @@ fn report_of_the_reference_run() {
     assert_eq!(rh.matches(" +- ").count(), 4, "{rh}");
     let other = row_in_section(&md, "## Other numbers", "S2-ci");
     assert!(other.matches(" +- ").count() >= 3, "{other}");
+    // The prediction without a run, against the run and against Table II (A and mdot).
+    let pr = row_in_section(&md, "## A predicted without a run", "S2-ci");
+    assert_eq!(pr.matches(" %").count(), 4, "{pr}");
+    assert!(md.contains("| vs run | vs Table II |"), "{md}");
     assert!(md.contains("Not given: no settings.csv"), "{md}");
     assert!(md.contains("| law | method | rtol |"), "{md}");
     // Figures a single system cannot support are named with the reason.

@@ -11,7 +11,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::table_two::TableTwoFromRuns;
+use super::table_two::{TableTwoFromRuns, paper_row, thickness_ratio};
 use crate::analysis::chute::ChuteRheologyTable;
 use crate::analysis::prediction::{DEFAULT_RHEOLOGY, ShiftLawCalibration, predict};
 use crate::analysis::{Estimate, Study, Summary};
@@ -105,18 +105,29 @@ pub fn prediction_table(study: &Study) -> String {
             format!("{:+.1} %", 100.0 * (x / y.value - 1.0))
         })
     };
+    let vs_paper = |x: f64, y: Option<f64>| {
+        y.map_or("-".to_string(), |y| {
+            format!("{:+.1} %", 100.0 * (x / y - 1.0))
+        })
+    };
     let cells: Vec<Vec<String>> = study
         .systems
         .iter()
         .map(|sys| {
             let s = &sys.analysis.summary;
+            let paper = paper_row(&sys.scene).ok().and_then(|r| r.ok());
             match predict(&sys.scene, &cal, &opts, &chute) {
                 Ok(p) => vec![
                     sys.name.clone(),
                     format!("{:.2}", p.a_predicted),
                     pct(p.a_predicted, s.a_fitted),
+                    vs_paper(p.a_predicted, paper.as_ref().map(|r| r.a_fitted)),
                     format!("{:.2}", p.mdot_g_per_s),
                     pct(p.mdot_g_per_s, s.mdot_g_per_s),
+                    vs_paper(
+                        p.mdot_g_per_s,
+                        paper.as_ref().map(|r| r.mdot * thickness_ratio(&sys.scene)),
+                    ),
                     format!("{:.2}", p.a_eq29),
                 ],
                 Err(e) => vec![sys.name.clone(), format!("not predicted: {e:#}")],
@@ -128,8 +139,10 @@ pub fn prediction_table(study: &Study) -> String {
             "system",
             "A predicted (cm^2/s)",
             "vs run",
+            "vs Table II",
             "mdot predicted (g/s)",
             "vs run",
+            "vs Table II",
             "A Eq. 29",
         ],
         &cells,
@@ -311,8 +324,9 @@ impl ReportPage<'_> {
             "\n## A predicted without a run\n\nThe mu-I model (Eq. 18) with the rheology of \
              each system's grains from inclined-plane runs (Eqs. 26-27, the built-in chute \
              rheology), closed at the exit by the shift law of the built-in calibration \
-             (`hopper-fit predict --closure shift_law`), against each run's fitted A and mdot; \
-             mdot from Eq. 10 with the model's exit density; Eq. 29 beside it.\n\n",
+             (`hopper-fit predict --closure shift_law`), against each run's fitted A and mdot \
+             and Table II's (its mdot at the run's thickness, Eq. 10); mdot from Eq. 10 with \
+             the model's exit density; Eq. 29 beside it.\n\n",
         );
         s.push_str(&prediction_table(self.study));
         for (name, sum) in &systems {

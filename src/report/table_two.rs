@@ -198,7 +198,9 @@ fn ratio_text(x: f64) -> String {
 
 /// Thickness of the run over that of its Table I system (1 when it is not one): the paper's
 /// mdot is compared at the run's thickness, since mdot = rho A theta_w L_y (Eq. 10).
-fn thickness_ratio(scene: &HopperScene) -> f64 {
+/// L_y of the scene over its Table I system's (1 for a scene of no Table I system): what
+/// Table II's mdot is scaled by to compare it at the scene's thickness (Eq. 10).
+pub fn thickness_ratio(scene: &HopperScene) -> f64 {
     system(base_name(scene)).map_or(1.0, |c| scene.geometry.l_y / c.geometry.l_y)
 }
 
