@@ -118,8 +118,8 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
         Ok(&mut b.acc)
     }
 
-    /// An empty accumulator of this layout, for one frame to go into [`add_accumulated`]
-    /// (Self::add_accumulated).
+    /// An empty accumulator of this layout, for one frame to go into
+    /// [`add_accumulated`](Self::add_accumulated).
     pub fn frame_accumulator(&self) -> Accumulator<B> {
         self.template.empty_like()
     }
