@@ -213,7 +213,7 @@ impl<B: Binning> Accumulator<B> {
         Ok(())
     }
 
-    /// The particle sums of one frame; returns how many particles lie inside a bin.
+    /// The particle sums of one frame; returns how many particles went into a bin's sums.
     fn add_particles(&mut self, polar: &PolarParticles) -> u64 {
         let virial = polar.has_contact_virial;
         let mut stencil = [StencilNode::default(); MAX_STENCIL];
@@ -228,9 +228,9 @@ impl<B: Binning> Accumulator<B> {
         binned
     }
 
-    /// One particle's sums, in bin `b`; `false` if the bin keeps none. The products are formed as in Eqs. 22-23 read left to
-    /// right (m v_a v_c as (m v_a) v_c, m w_k w_l as (m w_k) w_l), with the common factors
-    /// taken out of the loops.
+    /// One particle's sums, in bin `b`; `false` if the bin keeps none. The products are
+    /// formed as in Eqs. 22-23 read left to right (m v_a v_c as (m v_a) v_c, m w_k w_l as
+    /// (m w_k) w_l), with the common factors taken out of the loops.
     fn add_particle(
         &mut self,
         b: usize,
