@@ -2,11 +2,11 @@
 //! fits, tables) against its own reader on the same generated discharge, in the same run, on
 //! one thread and on all: MB/s of each and the ratio of the main job's to the reader's.
 //!
-//! The dump is an S2 wedge (full scale by default; L_y = 5 d_p, as the full-height study) of the 16 columns
-//! of [`super::wedge_dump`], with per-atom stress columns, so the stress comes from them (no
-//! contact dumps); the grains fill the wedge to the cut radius and drain at a steady rate to
-//! a tenth of the fill over about `--size-mb` of frames. The reader
-//! is timed parsing every column, as `bench reader` does; the main job is
+//! The dump is an S2 wedge (full scale by default; L_y = 5 d_p, as the full-height study) of
+//! the 16 columns of [`super::wedge_dump`], with per-atom stress columns, so the stress comes
+//! from them (no contact dumps); the grains fill the wedge to the cut radius and drain at a
+//! steady rate to a tenth of the fill over about `--size-mb` of frames (at least 20). The
+//! reader is timed parsing every column, as `bench reader` does; the main job is
 //! [`crate::analysis::run`] writing its tables to a scratch folder.
 
 use std::time::Instant;

@@ -1,8 +1,8 @@
 //! Generated wedge-like `dump custom` files, the input of the reader and analysis benchmarks:
 //! 16 columns (`id type radius mass x y z vx vy vz c_s[1..6]`, the last six the per-atom
 //! stress times volume as LAMMPS's `compute stress/atom` gives it), grains spread over a
-//! wedge (a solid fraction of about 0.3) with radial inflow v_r = -A/r plus noise, floats at 6 significant
-//! digits as LAMMPS's default `%g` dump format prints them.
+//! wedge (a solid fraction of about 0.3) with radial inflow v_r = -A/r plus noise, floats at
+//! 6 significant digits as LAMMPS's default `%g` dump format prints them.
 
 use std::path::{Path, PathBuf};
 
