@@ -15,7 +15,8 @@ use anyhow::{Result, bail};
 use clap::Args;
 use serde::Serialize;
 
-use super::wedge_dump::{ScratchDir, WedgeShape, cpu_seconds, generate};
+use super::wedge_dump::{WedgeShape, generate};
+use super::{ScratchDir, cpu_seconds};
 use crate::analysis::{MainJobOptions, RunOptions};
 use crate::io::DumpCustomReader;
 use crate::scene::{HopperScene, Scale, SceneOverrides};
@@ -154,11 +155,8 @@ pub fn run(a: BenchAnalysisArgs) -> Result<()> {
     let files = vec![dump.display().to_string()];
     let cores = std::thread::available_parallelism().map_or(1, usize::from);
     let mut rows = Vec::new();
-    for threads in [1, cores] {
-        if threads > 1 && cores == 1 || rows.iter().any(|r: &AnalysisBenchRow| r.threads == threads)
-        {
-            continue;
-        }
+    let thread_counts = if cores > 1 { vec![1, cores] } else { vec![1] };
+    for threads in thread_counts {
         let (mut reader, mut main) = (Timing::default(), Timing::default());
         for _ in 0..a.repeat.max(1) {
             let (wall, cpu) = timed(|| {

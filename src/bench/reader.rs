@@ -24,7 +24,8 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
 
-use super::wedge_dump::{ScratchDir, WedgeShape, cpu_seconds, generate};
+use super::wedge_dump::{WedgeShape, generate};
+use super::{ScratchDir, cpu_seconds};
 use crate::frame::ParticleFrame;
 use crate::io::{DumpCustomReader, DumpCustomWriter};
 

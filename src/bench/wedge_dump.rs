@@ -4,9 +4,9 @@
 //! wedge (a solid fraction of about 0.3) with radial inflow v_r = -A/r plus noise, floats at
 //! 6 significant digits as LAMMPS's default `%g` dump format prints them.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -161,44 +161,4 @@ pub fn generate(
     }
     w.finish()?;
     Ok((frames, atoms))
-}
-
-/// CPU time of this process, user + system, all threads (s), from `/proc/self/stat` (in
-/// USER_HZ = 100 ticks on Linux). On a shared machine wall time counts other processes' use of
-/// the cores; CPU time gives the benchmarked code's own cost, hence its throughput per core.
-pub fn cpu_seconds() -> Option<f64> {
-    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
-    // Fields after the parenthesised command name; utime and stime are fields 14 and 15.
-    let rest = &stat[stat.rfind(')')? + 2..];
-    let f: Vec<&str> = rest.split_whitespace().collect();
-    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
-    Some(ticks / 100.0)
-}
-
-/// A scratch directory removed when dropped (also when the benchmark fails part way), unless
-/// `keep` is set.
-pub struct ScratchDir(PathBuf, bool);
-
-impl ScratchDir {
-    /// `base/hopper-fit-bench-<name>-<pid>`.
-    pub fn create(base: &Path, name: &str, keep: bool) -> Result<Self> {
-        let dir = base.join(format!("hopper-fit-bench-{name}-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        Ok(ScratchDir(dir, keep))
-    }
-
-    /// The directory.
-    pub fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for ScratchDir {
-    fn drop(&mut self) {
-        if self.1 {
-            eprintln!("kept the generated dumps in {}", self.0.display());
-            return;
-        }
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
 }

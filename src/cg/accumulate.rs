@@ -270,11 +270,7 @@ impl<B: Binning> Accumulator<B> {
             }
         }
         if virial {
-            for (a, row) in p.contact_virial.iter().enumerate() {
-                for c in 0..3 {
-                    head[ATOM + 3 * a + c] += row[c];
-                }
-            }
+            tensor_add(&mut head[ATOM..ATOM + 9], &p.contact_virial, 1.0);
         }
         true
     }
