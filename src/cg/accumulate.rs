@@ -9,9 +9,11 @@
 //! particle, which is only known at the end of the window. With v(r_i) = sum_k w_k(r_i) V_k
 //! over the nodes k of the particle's stencil,
 //! sum_i m_i C_i C_i = sum m v v - sum_k (S1_k V_k + V_k S1_k) + sum_kl S2_kl V_k V_l,
-//! with S1_k = sum_i m_i w_k v_i and S2_kl = sum_i m_i w_k w_l accumulated per bin and per
-//! stencil slot. The result is exactly Eq. 23 with the window's time-averaged mean field (not
-//! each frame's noisy one), at the cost of a few sums per bin.
+//! with S1_k = sum_i m_i w_k v_i and S2_kl = sum_i m_i w_k w_l accumulated per bin, S1 per
+//! stencil slot and S2 per unordered pair of slots that share a stencil. The result is exactly
+//! Eq. 23 with the window's time-averaged mean field (not each frame's noisy one), at the cost
+//! of a few sums per bin. Only the stress components the fields use are summed (rr,
+//! theta theta, yy and the symmetric r theta part).
 
 use std::collections::HashMap;
 
@@ -21,19 +23,23 @@ use super::CgError;
 use super::bins::{Binning, MAX_STENCIL, StencilNode};
 use super::fields::{CgFields, DeriveOptions};
 use super::options::{CgOptions, FrameRef, StressSource};
-use super::polar::PolarPoint;
+use super::polar::{PlaneComponents, PolarPoint, RR, RT, TT, YY};
 use super::prepared::{PolarParticle, PolarParticles, PreparedFrame};
 use crate::frame::{ContactFrame, ParticleFrame};
 
-// Offsets in a bin's block of sums.
+// Offsets in a bin's block of sums. The tensors keep the plane components of the stress
+// (rr, theta theta, yy, symmetric r theta: `PlaneComponents`), and the products of stencil
+// weights w_k w_l one per unordered pair of slots that can share a stencil.
 const COUNT: usize = 0;
 const VOL: usize = 1;
 const MASS: usize = 2;
 const VEL: usize = 3; // 3: sum v (number-weighted, Eq. 22)
-const MVV: usize = 6; // 9: sum m v v
-const CONTACT: usize = 15; // 9: sum F (x) r, shared by branch length
-const ATOM: usize = 24; // 9: sum of per-atom contact virials
-const S1: usize = 33; // 3 per slot
+const MVV: usize = 6; // 4: sum m v v
+const STRESS: usize = 10; // 4: sum F (x) r (shared by branch length) or the per-atom virials
+const S1: usize = 14; // 3 per slot, then the pair sums
+
+/// `pair_index` entry of two slots that never share a stencil.
+const NO_PAIR: u16 = u16::MAX;
 
 /// `rows` entry of a bin that keeps no sums.
 const NO_ROW: u32 = u32::MAX;
@@ -44,6 +50,11 @@ pub struct Accumulator<B: Binning> {
     bins: B,
     options: CgOptions,
     slots: usize,
+    /// Index among the pair sums of slots (k, l), at `k * slots + l` (symmetric), or
+    /// [`NO_PAIR`].
+    pair_index: Vec<u16>,
+    /// The slot pairs (k <= l) of the pair sums, in their order.
+    pairs: Vec<(usize, usize)>,
     stride: usize,
     /// Row of each bin's sums in `sums`, or [`NO_ROW`]: a bin wholly outside the wedge
     /// (volume 0, half the squares of a map) has no fields and keeps no sums, so a map's
@@ -64,19 +75,23 @@ fn zeroed(n: usize) -> Vec<f64> {
     v
 }
 
-fn tensor_add(dst: &mut [f64], t: &[[f64; 3]; 3], scale: f64) {
-    for a in 0..3 {
-        for b in 0..3 {
-            dst[3 * a + b] += scale * t[a][b];
-        }
-    }
-}
-
 impl<B: Binning> Accumulator<B> {
     /// An empty accumulator over `bins`.
     pub fn new(bins: B, options: CgOptions) -> Self {
         let slots = bins.slots();
-        let stride = S1 + 3 * slots + slots * slots;
+        let mut pair_index = vec![NO_PAIR; slots * slots];
+        let mut pairs = Vec::new();
+        for k in 0..slots {
+            for l in k..slots {
+                if bins.stencil_pair(k, l) {
+                    let at = u16::try_from(pairs.len()).expect("fewer than 65535 slot pairs");
+                    pair_index[k * slots + l] = at;
+                    pair_index[l * slots + k] = at;
+                    pairs.push((k, l));
+                }
+            }
+        }
+        let stride = S1 + 3 * slots + pairs.len();
         let mut n_rows = 0;
         let rows: Vec<u32> = (0..bins.n_bins())
             .map(|b| {
@@ -93,6 +108,8 @@ impl<B: Binning> Accumulator<B> {
             bins,
             options,
             slots,
+            pair_index,
+            pairs,
             stride,
             rows,
             sums,
@@ -109,6 +126,8 @@ impl<B: Binning> Accumulator<B> {
             bins: self.bins.clone(),
             options: self.options.clone(),
             slots: self.slots,
+            pair_index: self.pair_index.clone(),
+            pairs: self.pairs.clone(),
             stride: self.stride,
             rows: self.rows.clone(),
             sums: zeroed(self.sums.len()),
@@ -251,26 +270,27 @@ impl<B: Binning> Accumulator<B> {
         head[COUNT] += 1.0;
         head[VOL] += p.volume;
         head[MASS] += m;
+        let mv = [m * v[0], m * v[1], m * v[2]];
         for a in 0..3 {
             head[VEL + a] += v[a];
-            let mv = m * v[a];
-            for c in 0..3 {
-                head[MVV + 3 * a + c] += mv * v[c];
-            }
+            head[MVV + a] += mv[a] * v[a];
         }
-        for na in &stencil[..k] {
+        head[MVV + RT] += mv[0] * v[1];
+        for (i, na) in stencil[..k].iter().enumerate() {
             let mw = m * na.weight;
             let s1_node = &mut s1[3 * na.slot..3 * na.slot + 3];
             for c in 0..3 {
                 s1_node[c] += mw * v[c];
             }
-            let s2_row = &mut s2[na.slot * slots..(na.slot + 1) * slots];
-            for nb in &stencil[..k] {
-                s2_row[nb.slot] += mw * nb.weight;
+            let pair_row = &self.pair_index[na.slot * slots..(na.slot + 1) * slots];
+            for nb in &stencil[i..k] {
+                s2[pair_row[nb.slot] as usize] += mw * nb.weight;
             }
         }
         if virial {
-            tensor_add(&mut head[ATOM..ATOM + 9], &p.contact_virial, 1.0);
+            for (sum, w) in head[STRESS..STRESS + 4].iter_mut().zip(&p.contact_virial) {
+                *sum += w;
+            }
         }
         true
     }
@@ -335,7 +355,9 @@ impl<B: Binning> Accumulator<B> {
                     PolarPoint::from_xz([a[0] + tm * (b[0] - a[0]), a[1] + tm * (b[1] - a[1])]);
                 if let Some(at) = self.bins.locate(&mid).and_then(|b| self.offset(b)) {
                     let d = mid.dyad(c.force, c.branch);
-                    tensor_add(&mut self.sums[at + CONTACT..at + CONTACT + 9], &d, frac);
+                    for (sum, x) in self.sums[at + STRESS..at + STRESS + 4].iter_mut().zip(d) {
+                        *sum += frac * x;
+                    }
                 }
             }
         }
@@ -414,7 +436,7 @@ impl<B: Binning> Accumulator<B> {
             f.v_y[b] = v[2];
             // Streaming stress with the interpolated mean field; a node without data (no
             // particle in the window) takes the bin's own mean.
-            let mut t = [[0.0; 3]; 3];
+            let mut streaming: PlaneComponents = [0.0; 4];
             if s[COUNT] > 0.0 {
                 let node_v: Vec<[f64; 3]> = (0..slots)
                     .map(|sl| {
@@ -425,46 +447,38 @@ impl<B: Binning> Accumulator<B> {
                             .unwrap_or(v)
                     })
                     .collect();
-                for a in 0..3 {
-                    for c in 0..3 {
-                        let mut x = s[MVV + 3 * a + c];
-                        for k in 0..slots {
-                            let s1 = &s[S1 + 3 * k..S1 + 3 * k + 3];
-                            x -= s1[a] * node_v[k][c] + node_v[k][a] * s1[c];
-                            for l in 0..slots {
-                                x +=
-                                    s[S1 + 3 * slots + k * slots + l] * node_v[k][a] * node_v[l][c];
-                            }
-                        }
-                        t[a][c] = x;
+                let (s1, s2) = s[S1..].split_at(3 * slots);
+                for (q, (a, c)) in [(0, 0), (1, 1), (2, 2), (0, 1)].into_iter().enumerate() {
+                    let mut x = s[MVV + q];
+                    for (s1k, vk) in s1.chunks_exact(3).zip(&node_v) {
+                        x -= s1k[a] * vk[c] + vk[a] * s1k[c];
                     }
+                    for (s2kl, &(k, l)) in s2.iter().zip(&self.pairs) {
+                        let (vk, vl) = (node_v[k], node_v[l]);
+                        let vv = if k == l {
+                            vk[a] * vk[c]
+                        } else {
+                            vk[a] * vl[c] + vl[a] * vk[c]
+                        };
+                        x += s2kl * vv;
+                    }
+                    streaming[q] = x;
                 }
             }
-            let contact = match self.options.stress {
-                StressSource::Contacts => CONTACT,
-                StressSource::PerAtom { .. } => ATOM,
-                StressSource::None => usize::MAX,
+            let contact: PlaneComponents = match self.options.stress {
+                StressSource::None => [0.0; 4],
+                _ => s[STRESS..STRESS + 4].try_into().expect("four components"),
             };
-            let cs = |a: usize, c: usize| {
-                if contact == usize::MAX {
-                    0.0
-                } else {
-                    s[contact + 3 * a + c]
-                }
-            };
-            let sym =
-                |m: &dyn Fn(usize, usize) -> f64, a: usize, c: usize| 0.5 * (m(a, c) + m(c, a));
-            let st = |a: usize, c: usize| t[a][c];
             let put = |x: f64| if ok { x * norm } else { f64::NAN };
-            f.sigma_s_rr[b] = put(st(0, 0));
-            f.sigma_s_tt[b] = put(st(1, 1));
-            f.sigma_s_rt[b] = put(sym(&st, 0, 1));
-            f.sigma_c_rr[b] = put(cs(0, 0));
-            f.sigma_c_tt[b] = put(cs(1, 1));
-            f.sigma_c_rt[b] = put(sym(&cs, 0, 1));
+            f.sigma_s_rr[b] = put(streaming[RR]);
+            f.sigma_s_tt[b] = put(streaming[TT]);
+            f.sigma_s_rt[b] = put(streaming[RT]);
+            f.sigma_c_rr[b] = put(contact[RR]);
+            f.sigma_c_tt[b] = put(contact[TT]);
+            f.sigma_c_rt[b] = put(contact[RT]);
             f.sigma_rr[b] = f.sigma_s_rr[b] + f.sigma_c_rr[b];
             f.sigma_tt[b] = f.sigma_s_tt[b] + f.sigma_c_tt[b];
-            f.sigma_yy[b] = put(st(2, 2) + cs(2, 2));
+            f.sigma_yy[b] = put(streaming[YY] + contact[YY]);
             f.sigma_rt[b] = f.sigma_s_rt[b] + f.sigma_c_rt[b];
         }
         f.frames = self.frames;
@@ -575,5 +589,130 @@ mod tests {
         let prepared = PreparedFrame::new(fr, &options()).unwrap();
         acc.add_prepared(&prepared).unwrap();
         assert_eq!(acc.frames(), 1);
+    }
+
+    /// Eq. 23 the long way: a second pass over the frames with the window's mean velocity
+    /// interpolated to each grain, sum m (v - v(r_i)) (v - v(r_i)) per bin.
+    fn streaming_by_two_passes<B: Binning>(
+        bins: &B,
+        frames: &[ParticleFrame],
+        mean_v: &[[f64; 3]],
+    ) -> Vec<[f64; 4]> {
+        let mut out = vec![[0.0; 4]; bins.n_bins()];
+        let mut st = [StencilNode::default(); MAX_STENCIL];
+        for f in frames {
+            for (i, pos) in f.pos.iter().enumerate() {
+                let p = Apex::default().polar(*pos);
+                let Some(b) = bins.locate(&p) else { continue };
+                if bins.volume(b) == 0.0 {
+                    continue;
+                }
+                let v = p.vector(f.vel.as_ref().unwrap()[i]);
+                let k = bins.stencil(b, &p, &mut st);
+                let mut vi = [0.0; 3];
+                for n in &st[..k] {
+                    let node = Some(mean_v[n.node]).filter(|v| v[0].is_finite());
+                    let vn = node.unwrap_or(mean_v[b]);
+                    for c in 0..3 {
+                        vi[c] += n.weight * vn[c];
+                    }
+                }
+                let m = 2.5 * 4.0 / 3.0 * std::f64::consts::PI * 0.05f64.powi(3);
+                let c = [v[0] - vi[0], v[1] - vi[1], v[2] - vi[2]];
+                let o = &mut out[b];
+                o[RR] += m * c[0] * c[0];
+                o[TT] += m * c[1] * c[1];
+                o[YY] += m * c[2] * c[2];
+                o[RT] += m * c[0] * c[1];
+            }
+        }
+        out
+    }
+
+    /// Grains scattered over a 60-degree wedge's grid with a sheared mean flow and noise.
+    fn sheared_frames(n_frames: usize, grains: usize) -> Vec<ParticleFrame> {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..n_frames)
+            .map(|t| {
+                let mut f = ParticleFrame {
+                    timestep: t as u64,
+                    ..ParticleFrame::default()
+                };
+                let (mut pos, mut vel, mut rad) = (Vec::new(), Vec::new(), Vec::new());
+                while pos.len() < grains {
+                    let (x, z) = (2.0 * next() - 1.0, 1.0 + 1.5 * next());
+                    if x.abs() > z * 30f64.to_radians().tan() {
+                        continue;
+                    }
+                    pos.push([x, 0.5 * next(), z]);
+                    vel.push([
+                        -0.3 * x + 0.05 * (next() - 0.5),
+                        0.02 * (next() - 0.5),
+                        -1.0 - 0.4 * x * x + 0.05 * (next() - 0.5),
+                    ]);
+                    rad.push(0.05);
+                }
+                f.id = (1..=grains as u64).collect();
+                f.pos = pos;
+                f.vel = Some(vel);
+                f.radius = Some(rad);
+                f
+            })
+            .collect()
+    }
+
+    fn one_pass_streaming_stress_is_the_two_pass_one<B: Binning>(bins: B) {
+        let frames = sheared_frames(6, 3000);
+        let mut acc = Accumulator::new(bins, options());
+        for f in &frames {
+            acc.add_frame(f, None).unwrap();
+        }
+        let fields = acc.finish().unwrap();
+        let mean_v: Vec<[f64; 3]> = (0..fields.v_r.len())
+            .map(|b| [fields.v_r[b], fields.v_theta[b], fields.v_y[b]])
+            .collect();
+        let want = streaming_by_two_passes(acc.bins(), &frames, &mean_v);
+        let mut checked = 0;
+        for (b, w) in want.iter().enumerate() {
+            if fields.samples[b] < 1.0 {
+                continue;
+            }
+            let norm = 1.0 / (fields.frames as f64 * fields.volume[b]);
+            let got = [
+                fields.sigma_s_rr[b],
+                fields.sigma_s_tt[b],
+                fields.sigma_yy[b],
+                fields.sigma_s_rt[b],
+            ];
+            let scale = (w[RR] + w[TT] + w[YY]) * norm;
+            for q in 0..4 {
+                assert!(
+                    (got[q] - w[q] * norm).abs() <= 1e-9 * scale,
+                    "bin {b} component {q}: {} against {}",
+                    got[q],
+                    w[q] * norm
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked >= 10, "{checked} bins checked");
+    }
+
+    #[test]
+    fn the_map_streaming_stress_is_eq_23_with_the_interpolated_mean_velocity() {
+        let grid = crate::cg::GridBins::new(-1.0, 1.0, 0.1, 20, 15, 60f64.to_radians(), 0.5);
+        one_pass_streaming_stress_is_the_two_pass_one(grid);
+    }
+
+    #[test]
+    fn the_profile_streaming_stress_is_eq_23_with_the_interpolated_mean_velocity() {
+        let bins = crate::cg::RadialBins::from_exit(1.0, 2.5, 0.1, 60f64.to_radians(), 0.5);
+        one_pass_streaming_stress_is_the_two_pass_one(bins);
     }
 }

@@ -41,6 +41,9 @@ pub trait Binning: Sync + Send + Clone {
     fn slots(&self) -> usize;
     /// Bin at `slot` relative to `bin`, if it exists.
     fn slot_node(&self, bin: usize, slot: usize) -> Option<usize>;
+    /// Whether slots `a` and `b` can be nodes of one stencil (the streaming-stress sums keep a
+    /// product of weights only for such pairs).
+    fn stencil_pair(&self, a: usize, b: usize) -> bool;
     /// Interpolation stencil of the mean velocity at `p`, which lies in `bin`; returns the
     /// number of nodes written.
     fn stencil(&self, bin: usize, p: &PolarPoint, out: &mut [StencilNode; MAX_STENCIL]) -> usize;
@@ -119,6 +122,10 @@ impl Binning for RadialBins {
     fn slot_node(&self, bin: usize, slot: usize) -> Option<usize> {
         let node = bin as isize + slot as isize - 1;
         (node >= 0 && (node as usize) < self.n).then_some(node as usize)
+    }
+    // A stencil is the bin and one neighbour.
+    fn stencil_pair(&self, a: usize, b: usize) -> bool {
+        a.abs_diff(b) <= 1
     }
     // Linear in r between the centres of the two nearest bins; constant beyond the outermost
     // centres.
@@ -292,6 +299,11 @@ impl Binning for GridBins {
         (jx >= 0 && jz >= 0 && (jx as usize) < self.nx && (jz as usize) < self.nz)
             .then(|| jz as usize * self.nx + jx as usize)
     }
+    // A stencil is the 2 x 2 square of nodes around the grain: slots at most one apart along
+    // each axis.
+    fn stencil_pair(&self, a: usize, b: usize) -> bool {
+        (a % 3).abs_diff(b % 3) <= 1 && (a / 3).abs_diff(b / 3) <= 1
+    }
     // Bilinear between the four nearest bin centres; along an axis where the neighbour is off
     // the grid the value is held constant.
     fn stencil(&self, bin: usize, p: &PolarPoint, out: &mut [StencilNode; MAX_STENCIL]) -> usize {
@@ -452,5 +464,29 @@ mod tests {
         for s in &st[..k] {
             assert_eq!(g.slot_node(b, s.slot), Some(s.node));
         }
+    }
+
+    #[test]
+    fn the_nodes_of_every_stencil_are_stencil_pairs() {
+        fn check<B: Binning>(bins: &B, points: impl Iterator<Item = [f64; 2]>) {
+            let mut st = [StencilNode::default(); MAX_STENCIL];
+            for xz in points {
+                let p = PolarPoint::from_xz(xz);
+                let Some(b) = bins.locate(&p) else { continue };
+                let k = bins.stencil(b, &p, &mut st);
+                for a in &st[..k] {
+                    for c in &st[..k] {
+                        assert!(bins.stencil_pair(a.slot, c.slot), "{xz:?}: {a:?} {c:?}");
+                    }
+                }
+            }
+        }
+        let grid = |i: usize| [-1.0 + 0.013 * (i % 160) as f64, 0.01 * (i / 160) as f64];
+        check(
+            &GridBins::new(-1.0, 0.0, 0.1, 20, 20, 1.0, 1.0),
+            (0..32000).map(grid),
+        );
+        let radial = RadialBins::from_exit(1.0, 2.0, 0.1, 0.5, 1.0);
+        check(&radial, (0..2000).map(|i| [0.0, 0.9 + 0.0006 * i as f64]));
     }
 }

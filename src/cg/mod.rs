@@ -23,6 +23,6 @@ pub use bins::{Binning, GridBins, MAX_STENCIL, RadialBins, StencilNode, square_i
 pub use error::CgError;
 pub use fields::{CgFields, DeriveOptions, Layout, ShearRate};
 pub use options::{CgOptions, FrameRef, StressSource};
-pub use polar::{Apex, PolarPoint};
+pub use polar::{Apex, PlaneComponents, PolarPoint};
 pub use prepared::{PolarParticle, PolarParticles, PreparedFrame};
 pub use window::BlockedAccumulator;

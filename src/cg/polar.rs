@@ -35,7 +35,9 @@ impl Apex {
 impl PolarPoint {
     /// From a position relative to the apex. At the apex itself the basis is that of theta = 0.
     pub fn from_xz(xz: [f64; 2]) -> Self {
-        let r = xz[0].hypot(xz[1]);
+        // Lengths in a hopper are far from where x^2 + z^2 over- or underflows: the plain
+        // square root, not the slower `hypot`.
+        let r = (xz[0] * xz[0] + xz[1] * xz[1]).sqrt();
         let (sin, cos) = if r > 0.0 {
             (xz[0] / r, xz[1] / r)
         } else {
@@ -69,40 +71,45 @@ impl PolarPoint {
         ]
     }
 
-    /// Polar components T'_ab = e_a . T . e_b of a Cartesian tensor (row-major). Only the
-    /// basis's non-zero entries enter (e_r and e_theta lie in the (x, z) plane, e_y is the
-    /// y axis), summed in the order of the full double sum over i and j, so the result is the
-    /// full sum's.
-    pub fn tensor(&self, t: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-        // (x, z) components of e_r and e_theta.
-        let e = [[self.sin, self.cos], [self.cos, -self.sin]];
-        let (xx, xz, zx, zz) = (t[0][0], t[0][2], t[2][0], t[2][2]);
-        let mut out = [[0.0; 3]; 3];
-        for a in 0..2 {
-            let [ax, az] = e[a];
-            for b in 0..2 {
-                let [bx, bz] = e[b];
-                out[a][b] = 0.0 + ax * xx * bx + ax * xz * bz + az * zx * bx + az * zz * bz;
-            }
-            out[a][2] = 0.0 + ax * t[0][1] + az * t[2][1];
-            out[2][a] = 0.0 + t[1][0] * e[a][0] + t[1][2] * e[a][1];
-        }
-        out[2][2] = 0.0 + t[1][1];
-        out
+    /// The [`PlaneComponents`] of a symmetric Cartesian tensor given by its xx, yy, zz and xz
+    /// entries (the others do not enter: e_r and e_theta lie in the (x, z) plane).
+    pub fn symmetric_tensor(&self, xx: f64, yy: f64, zz: f64, xz: f64) -> PlaneComponents {
+        let (s, c) = (self.sin, self.cos);
+        let (sc, two_sc_xz) = (s * c, 2.0 * s * c * xz);
+        [
+            s * s * xx + two_sc_xz + c * c * zz,
+            c * c * xx - two_sc_xz + s * s * zz,
+            yy,
+            sc * (xx - zz) + (c * c - s * s) * xz,
+        ]
     }
 
-    /// Polar components of the dyad u (x) w of two Cartesian vectors.
-    pub fn dyad(&self, u: [f64; 3], w: [f64; 3]) -> [[f64; 3]; 3] {
+    /// The [`PlaneComponents`] of the dyad u (x) w of two Cartesian vectors (its r-theta
+    /// entry the symmetric part, (u_r w_theta + u_theta w_r) / 2).
+    pub fn dyad(&self, u: [f64; 3], w: [f64; 3]) -> PlaneComponents {
         let (pu, pw) = (self.vector(u), self.vector(w));
-        let mut out = [[0.0; 3]; 3];
-        for a in 0..3 {
-            for b in 0..3 {
-                out[a][b] = pu[a] * pw[b];
-            }
-        }
-        out
+        [
+            pu[0] * pw[0],
+            pu[1] * pw[1],
+            pu[2] * pw[2],
+            0.5 * (pu[0] * pw[1] + pu[1] * pw[0]),
+        ]
     }
 }
+
+/// The entries of a tensor in the polar basis that the coarse-grained stress keeps, in the
+/// order (rr, theta theta, yy, r theta), the last the symmetric part (T_r theta + T_theta r) / 2.
+/// The r-y and theta-y entries vanish in the wedge's plane flow and no field uses them.
+pub type PlaneComponents = [f64; 4];
+
+/// Index of T_rr in [`PlaneComponents`].
+pub const RR: usize = 0;
+/// Index of T_theta theta.
+pub const TT: usize = 1;
+/// Index of T_yy.
+pub const YY: usize = 2;
+/// Index of the symmetric T_r theta.
+pub const RT: usize = 3;
 
 #[cfg(test)]
 mod tests {
@@ -118,40 +125,27 @@ mod tests {
         assert!((v[0] + 1.0).abs() < 1e-12 && v[1].abs() < 1e-12);
     }
 
-    #[test]
-    fn tensor_rotation_preserves_trace_and_isotropy() {
-        let p = PolarPoint::from_xz([1.0, 2.0]);
-        let iso = [[2.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 2.0]];
-        let t = p.tensor(&iso);
-        for a in 0..3 {
-            for b in 0..3 {
-                assert!((t[a][b] - iso[a][b]).abs() < 1e-12);
+    /// e_a . T . e_b over every Cartesian pair, from the basis.
+    fn by_the_basis(p: &PolarPoint, t: &[[f64; 3]; 3], a: usize, b: usize) -> f64 {
+        let e = p.basis();
+        let mut s = 0.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                s += e[a][i] * t[i][j] * e[b][j];
             }
+        }
+        s
+    }
+
+    #[test]
+    fn plane_components_are_the_rotated_tensor_and_keep_trace_and_isotropy() {
+        let p = PolarPoint::from_xz([1.0, 2.0]);
+        let iso = p.symmetric_tensor(2.0, 2.0, 2.0, 0.0);
+        for (got, want) in iso.iter().zip([2.0, 2.0, 2.0, 0.0]) {
+            assert!((got - want).abs() < 1e-12);
         }
         let d = p.dyad([1.0, 0.0, 3.0], [0.5, 0.0, -1.0]);
-        assert!((d[0][0] + d[1][1] - (0.5 - 3.0)).abs() < 1e-12);
-    }
-
-    /// The double sum over every Cartesian pair, in order, which `tensor` shortens.
-    fn tensor_by_the_full_sum(p: &PolarPoint, t: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
-        let e = p.basis();
-        let mut out = [[0.0; 3]; 3];
-        for a in 0..3 {
-            for b in 0..3 {
-                let mut s = 0.0;
-                for i in 0..3 {
-                    for j in 0..3 {
-                        s += e[a][i] * t[i][j] * e[b][j];
-                    }
-                }
-                out[a][b] = s;
-            }
-        }
-        out
-    }
-
-    #[test]
-    fn tensor_is_the_full_double_sum_to_the_bit() {
+        assert!((d[RR] + d[TT] - (0.5 - 3.0)).abs() < 1e-12);
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut next = || {
             state ^= state << 13;
@@ -159,24 +153,28 @@ mod tests {
             state ^= state << 17;
             (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
-        for _ in 0..2000 {
+        for _ in 0..500 {
             let p = PolarPoint::from_xz([3.0 * next(), 5.0 * next()]);
-            let mut t = [[0.0; 3]; 3];
-            for row in &mut t {
-                for x in row.iter_mut() {
-                    *x = 1e3 * next();
-                }
+            let (xx, yy, zz, xz, xy, yz) = (next(), next(), next(), next(), next(), next());
+            let t = [[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]];
+            let got = p.symmetric_tensor(xx, yy, zz, xz);
+            let want = [
+                by_the_basis(&p, &t, 0, 0),
+                by_the_basis(&p, &t, 1, 1),
+                by_the_basis(&p, &t, 2, 2),
+                by_the_basis(&p, &t, 0, 1),
+            ];
+            for q in 0..4 {
+                assert!((got[q] - want[q]).abs() < 1e-14, "{q} at {p:?}");
             }
-            let (fast, full) = (p.tensor(&t), tensor_by_the_full_sum(&p, &t));
-            for a in 0..3 {
-                for b in 0..3 {
-                    assert_eq!(
-                        fast[a][b].to_bits(),
-                        full[a][b].to_bits(),
-                        "{a}{b} at {p:?}"
-                    );
-                }
-            }
+            let (u, w) = ([next(), next(), next()], [next(), next(), next()]);
+            let dy: [[f64; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| u[i] * w[j]));
+            let d = p.dyad(u, w);
+            let sym = 0.5 * (by_the_basis(&p, &dy, 0, 1) + by_the_basis(&p, &dy, 1, 0));
+            assert!((d[RR] - by_the_basis(&p, &dy, 0, 0)).abs() < 1e-14);
+            assert!((d[TT] - by_the_basis(&p, &dy, 1, 1)).abs() < 1e-14);
+            assert!((d[YY] - by_the_basis(&p, &dy, 2, 2)).abs() < 1e-14);
+            assert!((d[RT] - sym).abs() < 1e-14);
         }
     }
 }

@@ -5,7 +5,7 @@
 
 use super::CgError;
 use super::options::{CgOptions, FrameRef, StressSource};
-use super::polar::PolarPoint;
+use super::polar::{PlaneComponents, PolarPoint};
 use crate::frame::ParticleFrame;
 
 /// What the binnings take of one particle, in the polar basis of its own position.
@@ -20,9 +20,9 @@ pub struct PolarParticle {
     pub volume: f64,
     /// Velocity (v_r, v_theta, v_y) (cm/s).
     pub velocity: [f64; 3],
-    /// Contact part of the per-atom virial, W = -S - m v v (g cm^2/s^2), in polar components,
-    /// with [`StressSource::PerAtom`]; zero otherwise.
-    pub contact_virial: [[f64; 3]; 3],
+    /// Contact part of the per-atom virial, W = -S - m v v (g cm^2/s^2), the polar components
+    /// the stress keeps, with [`StressSource::PerAtom`]; zero otherwise.
+    pub contact_virial: PlaneComponents,
 }
 
 /// The particles of a frame in polar form, one record each (a binning that takes them out
@@ -132,26 +132,13 @@ impl PolarParticles {
                 let rad = radius[i];
                 let volume = 4.0 / 3.0 * std::f64::consts::PI * rad * rad * rad;
                 let mass = frame.mass.as_ref().map_or(options.rho_p * volume, |m| m[i]);
-                let mut contact_virial = [[0.0; 3]; 3];
-                if let Some(cols) = &atom_cols {
-                    // S = -(m v v + W) in LAMMPS order xx, yy, zz, xy, xz, yz.
-                    let st = [
-                        cols[0][i], cols[1][i], cols[2][i], cols[3][i], cols[4][i], cols[5][i],
-                    ];
-                    let full = [
-                        [st[0], st[3], st[4]],
-                        [st[3], st[1], st[5]],
-                        [st[4], st[5], st[2]],
-                    ];
-                    let u = vel[i];
-                    let mut w = [[0.0; 3]; 3];
-                    for a in 0..3 {
-                        for c in 0..3 {
-                            w[a][c] = -full[a][c] - mass * u[a] * u[c];
-                        }
-                    }
-                    contact_virial = point.tensor(&w);
-                }
+                let u = vel[i];
+                // S = -(m v v + W) in LAMMPS order xx, yy, zz, xy, xz, yz; W's xy and yz
+                // entries do not enter its plane components.
+                let contact_virial = atom_cols.as_ref().map_or([0.0; 4], |cols| {
+                    let w = |k: usize, a: usize, b: usize| -cols[k][i] - mass * u[a] * u[b];
+                    point.symmetric_tensor(w(0, 0, 0), w(1, 1, 1), w(2, 2, 2), w(4, 0, 2))
+                });
                 PolarParticle {
                     point,
                     mass,
