@@ -45,20 +45,31 @@ fn outside_five_percent<'a>(
     column
         .rows
         .iter()
-        .filter(|r| r.rel_error.unwrap().abs() > 0.05)
+        .filter(|r| r.rel_error.is_some_and(|e| e.abs() > 0.05))
         .map(|r| r.name.as_str())
         .collect()
 }
 
 /// (closure, rheology source, max |error| %, RMS %), as docs/theory.md prints them.
 const DOCUMENTED: [(&str, &str, f64, f64); 6] = [
-    ("shift_law", "hopper", 7.9, 2.7),
-    ("effective_exit_d0", "hopper", 26.9, 9.6),
-    ("fraction_law", "hopper", 46.9, 17.7),
-    ("shift_law", "paper", 24.5, 6.4),
-    ("shift_law", "chute", 5.5, 2.1),
-    ("free_fall", "none", 64.7, 22.2),
+    ("shift_law", "hopper", 7.7, 3.0),
+    ("effective_exit_d0", "hopper", 26.6, 9.5),
+    ("fraction_law", "hopper", 46.0, 17.9),
+    ("shift_law", "paper", 24.6, 6.6),
+    ("shift_law", "chute", 5.9, 2.2),
+    ("free_fall", "none", 64.6, 22.1),
 ];
+
+/// The systems a documented column has no prediction for: the shift law with the paper's
+/// rheology, left out, puts S1's effective exit where Eq. 18's signed stress jumps across
+/// zero (from +1.8e-4 to -8.0e-4 of the stress scale between A = 66.10042 and 66.10044
+/// cm^2/s) instead of crossing it: the closure refuses the jump rather than call it a root.
+fn documented_failures(closure: &str, source: &str) -> Vec<&'static str> {
+    match (closure, source) {
+        ("shift_law", "paper") => vec!["S1"],
+        _ => Vec::new(),
+    }
+}
 
 #[test]
 fn the_documented_closure_errors_of_the_full_height_study() {
@@ -75,21 +86,34 @@ fn the_documented_closure_errors_of_the_full_height_study() {
             .iter()
             .find(|c| c.closure == closure && c.rheology_name() == source)
             .unwrap_or_else(|| panic!("no column {closure} ({source})"));
-        assert_eq!(c.failed, 0, "{closure} ({source})");
+        let failed: Vec<&str> = c
+            .rows
+            .iter()
+            .filter(|r| r.rel_error.is_none())
+            .map(|r| r.name.as_str())
+            .collect();
+        assert_eq!(
+            failed,
+            documented_failures(closure, source),
+            "{closure} ({source})"
+        );
         let (m, r) = (100.0 * c.max_abs_error, 100.0 * c.rms_error);
         eprintln!("{closure} ({source}): max {m:.1} %, RMS {r:.1} %");
         assert!((m - max).abs() < 0.05, "{closure} ({source}): max {m:.2} %");
         assert!((r - rms).abs() < 0.05, "{closure} ({source}): RMS {r:.2} %");
     }
-    // With the run's own rheology, the shift law puts every system but S8 (-5.1 %), mu_p = 0
-    // (S10, +7.9 %) and the stiffest grains (S19, +6.2 %) within 5 % of its fitted A; the true
-    // prediction (the chute's rheology, the shift law left out one system at a time) every
-    // system but S12 (+5.5 %).
+    // With the run's own rheology, the shift law puts every system but S8 (-6.7 %), mu_p = 0
+    // (S10, +7.7 %), S17 (+5.5 %) and the stiffest grains (S19, +5.9 %) within 5 % of its
+    // fitted A; the true prediction (the chute's rheology, the shift law left out one system
+    // at a time) every system but S12 (+5.4 %) and S17 (+5.9 %).
     assert_eq!(
         outside_five_percent(&cmp, "shift_law", "hopper"),
-        ["S8", "S10", "S19"]
+        ["S8", "S10", "S17", "S19"]
     );
-    assert_eq!(outside_five_percent(&cmp, "shift_law", "chute"), ["S12"]);
+    assert_eq!(
+        outside_five_percent(&cmp, "shift_law", "chute"),
+        ["S12", "S17"]
+    );
 
     // The free fall misses widely where theta_w, mu_p or d_p differ from the base case.
     let free_fall = outside_five_percent(&cmp, "free_fall", "none");

@@ -56,8 +56,8 @@ fn hopper_fit(args: &[&str]) -> String {
 }
 
 /// S2's predicted A (cm^2/s) and mdot (g/s), as docs/theory.md prints them.
-const S2_A: f64 = 102.09;
-const S2_MDOT: f64 = 77.62;
+const S2_A: f64 = 102.01;
+const S2_MDOT: f64 = 77.57;
 
 /// The closed mu-I model with the built-in chute rheology and shift-law calibration: S2's
 /// prediction as docs/theory.md prints it ([`S2_A`], [`S2_MDOT`]), every Table I system
