@@ -897,6 +897,20 @@ fn dumps_round_trip_matches_the_in_memory_analysis() {
             assert!(x == y || (x.is_nan() && y.is_nan()), "bin {b}: {x} vs {y}");
         }
     }
+    // With two threads the profile and the map are binned at once: the same bits.
+    let (disk_map, mem_map) = (disk.flow_map.as_ref().unwrap(), mem.map.as_ref().unwrap());
+    for b in 0..mem_map.len() {
+        for (x, y) in [
+            (disk_map.sigma_rr[b], mem_map.sigma_rr[b]),
+            (disk_map.sigma_s_rt[b], mem_map.sigma_s_rt[b]),
+            (disk_map.v_r[b], mem_map.v_r[b]),
+        ] {
+            assert!(
+                x == y || (x.is_nan() && y.is_nan()),
+                "map bin {b}: {x} vs {y}"
+            );
+        }
+    }
     assert!(
         (mem.mdot.mdot / (20_000.0 * m_grain) - 1.0).abs() < 0.02,
         "{:?}",

@@ -236,7 +236,8 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
             stress: source.clone(),
             ..opts.analysis.clone()
         },
-    );
+    )
+    .binnings_in_parallel(opts.threads != 1);
     let mut contacts = if files.contacts.is_empty() {
         None
     } else {

@@ -209,6 +209,8 @@ pub struct RunAnalyzer {
     series: CountSeries,
     profile: BlockedAccumulator<RadialBins>,
     map: Option<BlockedAccumulator<GridBins>>,
+    /// Bin each frame into the profile and the map at once, on two rayon workers.
+    binnings_in_parallel: bool,
 }
 
 impl RunAnalyzer {
@@ -237,7 +239,16 @@ impl RunAnalyzer {
             series: CountSeries::default(),
             profile,
             map,
+            binnings_in_parallel: false,
         }
+    }
+
+    /// Bins each frame of [`add_frame`](Self::add_frame) into the profile and the map at once,
+    /// on two workers of the current rayon pool (same sums, the same bits: each binning's
+    /// frames still go in one at a time, in order). For runs given more than one thread.
+    pub fn binnings_in_parallel(mut self, yes: bool) -> Self {
+        self.binnings_in_parallel = yes;
+        self
     }
 
     /// Appends a frame to the count series and returns its time; refuses a frame that is not
@@ -271,9 +282,21 @@ impl RunAnalyzer {
     ) -> Result<(), AnalysisError> {
         let t = self.record_time(particles)?;
         let frame = self.prepare(particles, contacts)?;
-        self.profile.add_prepared(t, &frame)?;
-        if let Some(m) = &mut self.map {
-            m.add_prepared(t, &frame)?;
+        let (profile, map) = (&mut self.profile, &mut self.map);
+        match map {
+            Some(m) if self.binnings_in_parallel => {
+                let (p, m) = rayon::join(
+                    || profile.add_prepared(t, &frame),
+                    || m.add_prepared(t, &frame),
+                );
+                p?;
+                m?;
+            }
+            Some(m) => {
+                profile.add_prepared(t, &frame)?;
+                m.add_prepared(t, &frame)?;
+            }
+            None => profile.add_prepared(t, &frame)?,
         }
         Ok(())
     }
