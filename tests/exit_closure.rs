@@ -55,21 +55,10 @@ const DOCUMENTED: [(&str, &str, f64, f64); 6] = [
     ("shift_law", "hopper", 7.7, 3.0),
     ("effective_exit_d0", "hopper", 26.6, 9.5),
     ("fraction_law", "hopper", 46.0, 17.9),
-    ("shift_law", "paper", 24.6, 6.6),
+    ("shift_law", "paper", 24.6, 6.5),
     ("shift_law", "chute", 5.9, 2.2),
     ("free_fall", "none", 64.6, 22.1),
 ];
-
-/// The systems a documented column has no prediction for: the shift law with the paper's
-/// rheology, left out, puts S1's effective exit where Eq. 18's signed stress jumps across
-/// zero (from +1.8e-4 to -8.0e-4 of the stress scale between A = 66.10042 and 66.10044
-/// cm^2/s) instead of crossing it: the closure refuses the jump rather than call it a root.
-fn documented_failures(closure: &str, source: &str) -> Vec<&'static str> {
-    match (closure, source) {
-        ("shift_law", "paper") => vec!["S1"],
-        _ => Vec::new(),
-    }
-}
 
 #[test]
 fn the_documented_closure_errors_of_the_full_height_study() {
@@ -86,17 +75,7 @@ fn the_documented_closure_errors_of_the_full_height_study() {
             .iter()
             .find(|c| c.closure == closure && c.rheology_name() == source)
             .unwrap_or_else(|| panic!("no column {closure} ({source})"));
-        let failed: Vec<&str> = c
-            .rows
-            .iter()
-            .filter(|r| r.rel_error.is_none())
-            .map(|r| r.name.as_str())
-            .collect();
-        assert_eq!(
-            failed,
-            documented_failures(closure, source),
-            "{closure} ({source})"
-        );
+        assert_eq!(c.failed, 0, "{closure} ({source})");
         let (m, r) = (100.0 * c.max_abs_error, 100.0 * c.rms_error);
         eprintln!("{closure} ({source}): max {m:.1} %, RMS {r:.1} %");
         assert!((m - max).abs() < 0.05, "{closure} ({source}): max {m:.2} %");

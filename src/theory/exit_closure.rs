@@ -363,7 +363,9 @@ impl Residual {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
-    use crate::theory::rheology::{LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction};
+    use crate::theory::rheology::{
+        JopFriction, LinearFriction, MuILaw, PHI_MIN_DEFAULT, SolidFraction,
+    };
 
     /// S2 at full height with the base-case rheology of the paper (mu_s 0.36, a 0.7, phi0
     /// 0.60, c 0.3).
@@ -436,6 +438,50 @@ pub(crate) mod tests {
         let hi = close_at_exit(&m, ExitCondition::ExitFraction { fraction: 0.1 }, &o).unwrap();
         assert!(lo.velocity_constant < hi.velocity_constant);
         assert!(lo.residual.abs() < 1e-8 && hi.residual.abs() < 1e-8);
+    }
+
+    /// S1 with the paper's rheology (Eqs. 27-28), its effective exit 0.907 cm below its r1 of
+    /// 1.159 cm: with steps as long as the whole bed, the integration stepped across the
+    /// region where the stress reaches zero and the body force turns, and the residual jumped
+    /// from +1.8e-4 to -8.0e-4 at A = 66.10043 cm^2/s, which the closure refused as no root.
+    /// Steps capped at an eighth of the radius give the root where the residual is smooth.
+    #[test]
+    fn a_step_across_the_zero_stress_point_no_longer_hides_the_root() {
+        let model = MuIModel::new(
+            MuILaw::Jop(JopFriction::paper()),
+            SolidFraction::new(0.6, 0.3, 0.3).unwrap(),
+            2.5,
+            0.1,
+            981.0,
+            0.0,
+            1.159110991546882,
+            10.840178094671996,
+        )
+        .unwrap();
+        let r_e = 0.9074708583209226;
+        let closed = close_at_exit(
+            &model,
+            ExitCondition::ZeroStressAt { r_e },
+            &ClosureOptions::default(),
+        )
+        .unwrap();
+        assert!(closed.residual.abs() < 1e-9, "{closed:?}");
+        assert!(
+            (closed.velocity_constant - 66.18).abs() < 0.01,
+            "{closed:?}"
+        );
+        // The residual is smooth across the A where it jumped (its slope there is 2.3e-3 per
+        // cm^2/s: 5e-8 over the 2e-5 between the two).
+        let residual = Residual::new(
+            &model,
+            ExitCondition::ZeroStressAt { r_e },
+            &ClosureOptions::default(),
+        )
+        .unwrap();
+        let at = |a: f64| residual.at(a).unwrap();
+        let (below, above) = (at(66.10042), at(66.10044));
+        assert!((below - above).abs() < 1e-6, "{below:e} -> {above:e}");
+        assert!(below > 0.0 && at(66.4) < 0.0);
     }
 
     #[test]

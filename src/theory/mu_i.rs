@@ -84,6 +84,15 @@ pub enum OdeMethod {
     Dop853,
 }
 
+/// Longest stretch of Eq. 18 integrated in one go, as a fraction of the radius it starts at
+/// (the integration restarts at its end, a step no longer than it). Near the exit the body
+/// force rho phi (g - A^2 / r^3) changes over a fraction of r, and where the stress reaches
+/// zero the inertial number diverges and phi(I) meets its floor; a step much longer than that
+/// can cross both with an error estimate that misses them (a closure residual that jumped by
+/// 1e-3 of the stress scale at its root,
+/// `exit_closure::tests::a_step_across_the_zero_stress_point_no_longer_hides_the_root`).
+const MAX_SEGMENT_OF_RADIUS: f64 = 0.0625;
+
 /// Tolerances and limits of the Eq. 18 integration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OdeOptions {
@@ -343,12 +352,13 @@ impl MuIModel {
         let (mut s, mut y, mut h) = (0.0, 0.0, 0.0);
         for &idx in &order {
             let s_end = self.r2 - radii[idx];
-            if s_end > s {
-                let seg = self.segment(s, s_end, y, h, opts, atol, allow_tensile)?;
+            while s_end > s {
+                let s_stop = s_end.min(s + MAX_SEGMENT_OF_RADIUS * (self.r2 - s));
+                let seg = self.segment(s, s_stop, y, h, opts, atol, allow_tensile)?;
                 stats.add(seg.stats);
                 y = seg.sigma_rr;
                 h = seg.next_step;
-                s = s_end;
+                s = s_stop;
             }
             sigma[idx] = y;
         }
