@@ -38,6 +38,9 @@ const MVV: usize = 6; // 4: sum m v v
 const STRESS: usize = 10; // 4: sum F (x) r (shared by branch length) or the per-atom virials
 const S1: usize = 14; // 3 per slot, then the pair sums
 
+/// Each plane component with the polar velocity components (a, c) of its m v_a v_c.
+const PLANE: [(usize, usize, usize); 4] = [(RR, 0, 0), (TT, 1, 1), (YY, 2, 2), (RT, 0, 1)];
+
 /// `pair_index` entry of two slots that never share a stencil.
 const NO_PAIR: u16 = u16::MAX;
 
@@ -273,9 +276,10 @@ impl<B: Binning> Accumulator<B> {
         let mv = [m * v[0], m * v[1], m * v[2]];
         for a in 0..3 {
             head[VEL + a] += v[a];
-            head[MVV + a] += mv[a] * v[a];
         }
-        head[MVV + RT] += mv[0] * v[1];
+        for (q, a, c) in PLANE {
+            head[MVV + q] += mv[a] * v[c];
+        }
         for (i, na) in stencil[..k].iter().enumerate() {
             let mw = m * na.weight;
             let s1_node = &mut s1[3 * na.slot..3 * na.slot + 3];
@@ -448,7 +452,7 @@ impl<B: Binning> Accumulator<B> {
                     })
                     .collect();
                 let (s1, s2) = s[S1..].split_at(3 * slots);
-                for (q, (a, c)) in [(0, 0), (1, 1), (2, 2), (0, 1)].into_iter().enumerate() {
+                for (q, a, c) in PLANE {
                     let mut x = s[MVV + q];
                     for (s1k, vk) in s1.chunks_exact(3).zip(&node_v) {
                         x -= s1k[a] * vk[c] + vk[a] * s1k[c];
