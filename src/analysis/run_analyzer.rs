@@ -196,9 +196,11 @@ pub fn mean_grain_mass(scene: &HopperScene) -> f64 {
     scene.particles.rho_p * scene.particles.mean_volume()
 }
 
-/// Most time blocks kept for profiles (a profile accumulator is ~50 kB at full scale).
+/// Most time blocks kept for profiles (a profile accumulator is ~25 kB at full scale: 111 bins
+/// of 28 sums).
 pub const PROFILE_MAX_BLOCKS: usize = 1024;
-/// Most time blocks kept for maps (a map accumulator is ~7 MB at full scale).
+/// Most time blocks kept for maps (a map accumulator is ~2.5 MB at full scale: 4390 of S2's
+/// 7392 squares inside the wedge, of 70 sums).
 pub const MAP_MAX_BLOCKS: usize = 16;
 
 /// Streams the frames of one run; call [`RunAnalyzer::finish`] after the last.
