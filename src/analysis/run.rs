@@ -238,6 +238,17 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
         },
     )
     .binnings_in_parallel(opts.threads != 1);
+    // A count file gives the windows before the frames are read: only the frames inside them
+    // are coarse-grained (the same averages, to the bit).
+    let count = match &files.count {
+        Some(p) => Some(count_from_file(p, scene.dt, scene.particles.mean_mass())?),
+        None => None,
+    };
+    if let Some(series) = &count {
+        if let Ok(windows) = analyzer.windows(series) {
+            analyzer = analyzer.only_inside(windows);
+        }
+    }
     let mut contacts = if files.contacts.is_empty() {
         None
     } else {
@@ -263,11 +274,8 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
         pb.inc(1);
     }
     pb.finish_and_clear();
-    let (count, count_source) = match &files.count {
-        Some(p) => (
-            Some(count_from_file(p, scene.dt, scene.particles.mean_mass())?),
-            p.display().to_string(),
-        ),
+    let count_source = match &files.count {
+        Some(p) => p.display().to_string(),
         None => {
             warnings.push(
                 "no particle count file (`fix ave/time` of N(t), the decks' count.txt): the \
@@ -275,7 +283,7 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
                  frames alone, which are coarser"
                     .to_string(),
             );
-            (None, "frames".to_string())
+            "frames".to_string()
         }
     };
     let run = analyzer

@@ -213,6 +213,18 @@ pub struct RunAnalyzer {
     map: Option<BlockedAccumulator<GridBins>>,
     /// Bin each frame into the profile and the map at once, on two rayon workers.
     binnings_in_parallel: bool,
+    /// The windows, when known before the frames: frames outside them are passed over.
+    known_windows: Option<Windows>,
+}
+
+/// The steady-flow window and the static-bed window after it (s), as the count series gives
+/// them ([`RunAnalyzer::windows`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Windows {
+    /// The steady discharge.
+    pub steady: SteadyWindow,
+    /// The static bed after it, if the series has one.
+    pub static_bed: Option<SteadyWindow>,
 }
 
 impl RunAnalyzer {
@@ -242,7 +254,36 @@ impl RunAnalyzer {
             profile,
             map,
             binnings_in_parallel: false,
+            known_windows: None,
         }
+    }
+
+    /// The windows `series` gives under this analysis's rules: what
+    /// [`finish_with_series`](Self::finish_with_series) averages over.
+    pub fn windows(&self, series: &CountSeries) -> Result<Windows, AnalysisError> {
+        let mut rule = self.options.window_rule;
+        rule.min_discharged_mass = rule
+            .min_discharged_mass
+            .max(100.0 * mean_grain_mass(&self.scene));
+        let steady = detect_steady_window(series, &rule)?;
+        let static_bed = static_window(
+            series,
+            steady.end,
+            self.options
+                .static_collect_s
+                .or(Some(self.scene.protocol.collect_static_s)),
+        )
+        .ok();
+        Ok(Windows { steady, static_bed })
+    }
+
+    /// Coarse-grains only the frames inside `windows` (the map only those of the steady
+    /// window), passing over the others: for a run whose count file gives the windows before
+    /// the frames are read. The averages are the same to the bit as with every frame added
+    /// (a block that spans a frame outside a window is never averaged over that window).
+    pub fn only_inside(mut self, windows: Windows) -> Self {
+        self.known_windows = Some(windows);
+        self
     }
 
     /// Bins each frame of [`add_frame`](Self::add_frame) into the profile and the map at once,
@@ -283,10 +324,30 @@ impl RunAnalyzer {
         contacts: Option<&ContactFrame>,
     ) -> Result<(), AnalysisError> {
         let t = self.record_time(particles)?;
+        let (profile_needs, map_needs) = match &self.known_windows {
+            None => (true, true),
+            Some(w) => {
+                let inside = |w: &SteadyWindow| t >= w.t_start && t <= w.t_end;
+                let steady = inside(&w.steady);
+                (steady || w.static_bed.as_ref().is_some_and(inside), steady)
+            }
+        };
+        if !profile_needs {
+            self.profile.pass_over(t)?;
+        }
+        if let (Some(m), false) = (&mut self.map, map_needs) {
+            m.pass_over(t)?;
+        }
+        let binned_somewhere = profile_needs || (map_needs && self.map.is_some());
+        if !binned_somewhere {
+            return Ok(());
+        }
         let frame = self.prepare(particles, contacts)?;
         let (profile, map) = (&mut self.profile, &mut self.map);
-        match map {
-            Some(m) if self.binnings_in_parallel => {
+        let profile = profile_needs.then_some(profile);
+        let map = if map_needs { map.as_mut() } else { None };
+        match (profile, map) {
+            (Some(profile), Some(m)) if self.binnings_in_parallel => {
                 let (p, m) = rayon::join(
                     || profile.add_prepared(t, &frame),
                     || m.add_prepared(t, &frame),
@@ -294,11 +355,14 @@ impl RunAnalyzer {
                 p?;
                 m?;
             }
-            Some(m) => {
-                profile.add_prepared(t, &frame)?;
-                m.add_prepared(t, &frame)?;
+            (profile, map) => {
+                if let Some(p) = profile {
+                    p.add_prepared(t, &frame)?;
+                }
+                if let Some(m) = map {
+                    m.add_prepared(t, &frame)?;
+                }
             }
-            None => profile.add_prepared(t, &frame)?,
         }
         Ok(())
     }
@@ -373,9 +437,8 @@ impl RunAnalyzer {
             Some(s) => CountSeries::new(s.t, s.n, s.mass)?,
             None => CountSeries::new(own.t.clone(), own.n.clone(), own.mass.clone())?,
         };
-        let mut rule = self.options.window_rule;
-        rule.min_discharged_mass = rule.min_discharged_mass.max(100.0 * mean_grain_mass(scene));
-        let steady_window = detect_steady_window(&series, &rule)?;
+        let windows = self.windows(&series)?;
+        let steady_window = windows.steady;
         let mdot = mass_flow_rate(&series, &steady_window, self.options.mdot_blocks)?;
         let g = &scene.geometry;
         let d_p = scene.particles.d_p;
@@ -444,14 +507,8 @@ impl RunAnalyzer {
         let stress_ratio = fit_stress_ratio(&profile.r, &profile.stress_ratio, region)?;
         let exit_stress = exit_stress_fraction(&profile.r, &profile.sigma_rr, None, g.r1())?;
         let (friction, solid_fraction) = rheology_fits(&profile, region);
-        let static_bed = match static_window(
-            &series,
-            steady_window.end,
-            self.options
-                .static_collect_s
-                .or(Some(scene.protocol.collect_static_s)),
-        ) {
-            Ok(w) => match self.profile.window(w.t_start, w.t_end) {
+        let static_bed = match windows.static_bed {
+            Some(w) => match self.profile.window(w.t_start, w.t_end) {
                 Ok(acc) => {
                     let d = DeriveOptions {
                         shear_rate: ShearRate::Measured,
@@ -472,7 +529,7 @@ impl RunAnalyzer {
                 Err(CgError::NoFrames) => None,
                 Err(e) => return Err(e.into()),
             },
-            Err(_) => None,
+            None => None,
         };
         Ok(RunAnalysis {
             series,

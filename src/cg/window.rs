@@ -27,6 +27,8 @@ pub struct BlockedAccumulator<B: Binning> {
 struct Block<B: Binning> {
     t_first: f64,
     t_last: f64,
+    /// Frames the block spans, accumulated or passed over ([`BlockedAccumulator::pass_over`]).
+    frames: usize,
     acc: Accumulator<B>,
 }
 
@@ -66,6 +68,7 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
                 if let Some(b) = it.next() {
                     a.acc.merge(&b.acc)?;
                     a.t_last = b.t_last;
+                    a.frames += b.frames;
                     self.spare.push(b.acc);
                 }
                 self.blocks.push(a);
@@ -73,7 +76,7 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
             self.block_frames *= 2;
             // The last block may now have room again.
             if let Some(b) = self.blocks.last() {
-                if (b.acc.frames() as usize) < self.block_frames {
+                if b.frames < self.block_frames {
                     return Ok(());
                 }
             }
@@ -88,6 +91,7 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
         self.blocks.push(Block {
             t_first: t,
             t_last: t,
+            frames: 0,
             acc,
         });
         Ok(())
@@ -103,18 +107,27 @@ impl<B: Binning + PartialEq> BlockedAccumulator<B> {
         self.current_block(t)?.add_prepared(frame)
     }
 
+    /// Counts a frame taken at time `t` into the blocks without its sums: for a frame outside
+    /// every window the blocks will be averaged over, known beforehand. Its block then spans
+    /// `t`, so no window that excludes `t` takes that block, and the blocks are cut exactly as
+    /// if the frame had been added: the windows' averages are the same to the bit.
+    pub fn pass_over(&mut self, t: f64) -> Result<(), CgError> {
+        self.current_block(t).map(|_| ())
+    }
+
     /// The block that a frame at time `t` goes into (a new one when the last is full), its
-    /// span extended to `t`.
+    /// span extended to `t` and its frame counted.
     fn current_block(&mut self, t: f64) -> Result<&mut Accumulator<B>, CgError> {
         let start_new = self
             .blocks
             .last()
-            .is_none_or(|b| b.acc.frames() as usize >= self.block_frames);
+            .is_none_or(|b| b.frames >= self.block_frames);
         if start_new {
             self.push_block(t)?;
         }
         let b = self.blocks.last_mut().expect("a block exists");
         b.t_last = t;
+        b.frames += 1;
         Ok(&mut b.acc)
     }
 
@@ -258,5 +271,56 @@ pub(crate) mod tests {
         assert_eq!(b.window(w.0, w.1).unwrap().frames(), 6);
         let w = (1.0, 2.0);
         assert!(matches!(b.window(w.0, w.1), Err(CgError::NoFrames)));
+    }
+
+    #[test]
+    fn frames_passed_over_outside_a_window_leave_its_average_the_same_to_the_bit() {
+        let frames: Vec<ParticleFrame> = (0..40).map(frame).collect();
+        fn fr(f: &ParticleFrame) -> FrameRef<'_> {
+            FrameRef {
+                particles: f,
+                contacts: None,
+            }
+        }
+        let (mut all, mut some) = (
+            BlockedAccumulator::new(radial_template(), 1, 4),
+            BlockedAccumulator::new(radial_template(), 1, 4),
+        );
+        // 40 frames in at most 4 blocks: [0-15], [16-31], [32-39]; the window takes the middle one
+        // and frames of the two others, which are added but not averaged.
+        let window = (14.0, 33.0);
+        for f in &frames {
+            let t = f.timestep as f64;
+            all.add_frame(t, fr(f)).unwrap();
+            if t >= window.0 && t <= window.1 {
+                some.add_frame(t, fr(f)).unwrap();
+            } else {
+                some.pass_over(t).unwrap();
+            }
+        }
+        assert_eq!(
+            (some.n_blocks(), some.block_frames()),
+            (all.n_blocks(), all.block_frames())
+        );
+        assert!(some.frames() < all.frames());
+        let (a, b) = (
+            all.window(window.0, window.1).unwrap(),
+            some.window(window.0, window.1).unwrap(),
+        );
+        assert_eq!(a.frames(), b.frames());
+        let (fa, fb) = (a.finish().unwrap(), b.finish().unwrap());
+        for bin in 0..fa.v_r.len() {
+            for (x, y) in [
+                (fa.v_r[bin], fb.v_r[bin]),
+                (fa.sigma_s_rr[bin], fb.sigma_s_rr[bin]),
+            ] {
+                assert!(x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()));
+            }
+        }
+        // The same blocks lie inside the window with and without the frames passed over.
+        assert_eq!(
+            all.window_blocks(window.0, window.1).len(),
+            some.window_blocks(window.0, window.1).len()
+        );
     }
 }
