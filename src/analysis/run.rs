@@ -240,10 +240,11 @@ pub fn analyse_run(files: &RunFiles, scene: &HopperScene, opts: &RunOptions) -> 
     .binnings_in_parallel(opts.threads != 1);
     // A count file gives the windows before the frames are read: only the frames inside them
     // are coarse-grained (the same averages, to the bit).
-    let count = match &files.count {
-        Some(p) => Some(count_from_file(p, scene.dt, scene.particles.mean_mass())?),
-        None => None,
-    };
+    let count = files
+        .count
+        .as_ref()
+        .map(|p| count_from_file(p, scene.dt, scene.particles.mean_mass()))
+        .transpose()?;
     if let Some(series) = &count {
         if let Ok(windows) = analyzer.windows(series) {
             analyzer = analyzer.only_inside(windows);

@@ -325,27 +325,25 @@ impl RunAnalyzer {
     ) -> Result<(), AnalysisError> {
         let t = self.record_time(particles)?;
         let (profile_needs, map_needs) = match &self.known_windows {
-            None => (true, true),
+            None => (true, self.map.is_some()),
             Some(w) => {
-                let inside = |w: &SteadyWindow| t >= w.t_start && t <= w.t_end;
-                let steady = inside(&w.steady);
-                (steady || w.static_bed.as_ref().is_some_and(inside), steady)
+                let steady = w.steady.contains(t);
+                let in_static = w.static_bed.is_some_and(|s| s.contains(t));
+                (steady || in_static, steady && self.map.is_some())
             }
         };
         if !profile_needs {
             self.profile.pass_over(t)?;
         }
-        if let (Some(m), false) = (&mut self.map, map_needs) {
+        if let Some(m) = self.map.as_mut().filter(|_| !map_needs) {
             m.pass_over(t)?;
         }
-        let binned_somewhere = profile_needs || (map_needs && self.map.is_some());
-        if !binned_somewhere {
+        if !profile_needs && !map_needs {
             return Ok(());
         }
         let frame = self.prepare(particles, contacts)?;
-        let (profile, map) = (&mut self.profile, &mut self.map);
-        let profile = profile_needs.then_some(profile);
-        let map = if map_needs { map.as_mut() } else { None };
+        let profile = profile_needs.then_some(&mut self.profile);
+        let map = self.map.as_mut().filter(|_| map_needs);
         match (profile, map) {
             (Some(profile), Some(m)) if self.binnings_in_parallel => {
                 let (p, m) = rayon::join(

@@ -143,7 +143,7 @@ impl PolarParticles {
                     point,
                     mass,
                     volume,
-                    velocity: point.vector(vel[i]),
+                    velocity: point.vector(u),
                     contact_virial,
                 }
             })

@@ -444,7 +444,8 @@ pub(crate) mod tests {
     /// 1.159 cm: with steps as long as the whole bed, the integration stepped across the
     /// region where the stress reaches zero and the body force turns, and the residual jumped
     /// from +1.8e-4 to -8.0e-4 at A = 66.10043 cm^2/s, which the closure refused as no root.
-    /// Steps capped at an eighth of the radius give the root where the residual is smooth.
+    /// Integrated in stretches of at most a sixteenth of the radius (`MAX_SEGMENT_OF_RADIUS`),
+    /// the residual is smooth there and the root is found.
     #[test]
     fn a_step_across_the_zero_stress_point_no_longer_hides_the_root() {
         let model = MuIModel::new(
