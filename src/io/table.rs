@@ -2,12 +2,13 @@
 //! one reads it back, and two take a named column out of it with an error naming the file.
 
 use std::fs::File;
+use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use anyhow::{Context, Result, bail};
 use polars::prelude::{
-    Column, CsvReadOptions, CsvWriter, DataFrame, DataType, ParquetReader, ParquetWriter,
-    SerReader, SerWriter,
+    Column, CsvReadOptions, CsvWriter, DataFrame, DataType, ParquetCompression, ParquetReader,
+    ParquetWriter, SerReader, SerWriter,
 };
 
 /// A named column of numbers or text, the building block of the tables this crate writes.
@@ -58,20 +59,29 @@ pub fn write_table(df: &mut DataFrame, path: &Path) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
+    if !matches!(ext.as_str(), "csv" | "parquet") {
+        bail!(
+            "{}: unknown table format `.{ext}`; expected .csv or .parquet",
+            path.display()
+        );
+    }
     let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    match ext.as_str() {
-        "csv" => CsvWriter::new(file)
-            .finish(df)
-            .with_context(|| format!("writing {}", path.display())),
-        "parquet" => ParquetWriter::new(file)
+    // Both writers hand over a few bytes at a time (a Parquet page header, a CSV batch):
+    // unbuffered, a map's tables took some 20 000 write calls.
+    let mut out = BufWriter::with_capacity(1 << 20, file);
+    let written = if ext == "csv" {
+        CsvWriter::new(&mut out).finish(df)
+    } else {
+        // Snappy, the codec every Parquet reader has: on the float columns of these tables
+        // zstd's smaller files took most of the time of writing them.
+        ParquetWriter::new(&mut out)
+            .with_compression(ParquetCompression::Snappy)
             .finish(df)
             .map(|_| ())
-            .with_context(|| format!("writing {}", path.display())),
-        other => bail!(
-            "{}: unknown table format `.{other}`; expected .csv or .parquet",
-            path.display()
-        ),
-    }
+    };
+    written.with_context(|| format!("writing {}", path.display()))?;
+    out.flush()
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 /// Reads a CSV (`.csv`, with a header) or Parquet (`.parquet`) table, chosen by the extension
@@ -152,6 +162,10 @@ mod tests {
         let text = std::fs::read_to_string(dir.path().join("t.csv")).unwrap();
         assert_eq!(text.lines().next().unwrap(), "r_cm,system");
         assert!(write_table(&mut df, &dir.path().join("t.xlsx")).is_err());
+        assert!(
+            !dir.path().join("t.xlsx").exists(),
+            "a refused format leaves no file behind"
+        );
     }
 
     #[test]
