@@ -80,14 +80,12 @@ fn stress_source(files: &RunFiles, columns: &[String]) -> StressSource {
 }
 
 /// The columns the coarse-graining reads besides `id` and the positions (which the reader
-/// always parses): radius or diameter, mass, velocity and, with per-atom stress, its six
-/// columns, where the dump has them. The others (type, angular velocity, forces, a per-atom
-/// stress the contact dumps make unneeded) are skipped, not parsed.
+/// always parses): radius or diameter, mass, velocity and, with per-atom stress, the four of
+/// its six columns that enter the plane stress, where the dump has them. The others (type,
+/// angular velocity, forces, the stress's xy and yz, a per-atom stress the contact dumps make
+/// unneeded) are skipped, not parsed.
 fn analysed_columns(columns: &[String], source: &StressSource) -> Vec<String> {
-    let stress: Vec<String> = match source {
-        StressSource::PerAtom { prefix } => (1..=6).map(|k| format!("{prefix}[{k}]")).collect(),
-        _ => Vec::new(),
-    };
+    let stress = source.per_atom_columns();
     columns
         .iter()
         .filter(|c| {
@@ -391,7 +389,7 @@ mod tests {
             prefix: "c_sa".into(),
         };
         let mut want = names(&["radius", "mass", "vx", "vy", "vz"]);
-        want.extend((1..=6).map(|k| format!("c_sa[{k}]")));
+        want.extend([1, 2, 3, 5].map(|k| format!("c_sa[{k}]")));
         assert_eq!(analysed_columns(&lammps, &per_atom), want);
         let diameters = names(&["id", "x", "y", "z", "diameter", "vx", "vy", "vz"]);
         assert_eq!(

@@ -27,6 +27,26 @@ pub enum StressSource {
     None,
 }
 
+impl StressSource {
+    /// The per-atom stress columns the coarse-graining reads: of LAMMPS's six (xx, yy, zz,
+    /// xy, xz, yz, numbered from 1), the four that enter the plane components of the stress
+    /// in the x-z plane of the wedge (xx, yy, zz, xz; `PlaneComponents`). Empty for the other
+    /// sources.
+    pub fn per_atom_columns(&self) -> Vec<String> {
+        match self {
+            Self::PerAtom { prefix } => PER_ATOM_PLANE_COLUMNS
+                .iter()
+                .map(|k| format!("{prefix}[{k}]"))
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// LAMMPS's numbers (1 to 6: xx, yy, zz, xy, xz, yz) of the per-atom stress components xx,
+/// yy, zz and xz, in that order: xy and yz do not enter the stress in the x-z plane.
+const PER_ATOM_PLANE_COLUMNS: [usize; 4] = [1, 2, 3, 5];
+
 impl std::fmt::Display for StressSource {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {

@@ -105,10 +105,9 @@ impl PolarParticles {
             check("mass", m.len())?;
         }
         let atom_cols: Option<Vec<&Vec<f64>>> = match &options.stress {
-            StressSource::PerAtom { prefix } => {
-                let mut cols = Vec::with_capacity(6);
-                for k in 1..=6 {
-                    let name = format!("{prefix}[{k}]");
+            StressSource::PerAtom { .. } => {
+                let mut cols = Vec::with_capacity(4);
+                for name in options.stress.per_atom_columns() {
                     let c = frame
                         .extra
                         .get(&name)
@@ -133,11 +132,10 @@ impl PolarParticles {
                 let volume = 4.0 / 3.0 * std::f64::consts::PI * rad * rad * rad;
                 let mass = frame.mass.as_ref().map_or(options.rho_p * volume, |m| m[i]);
                 let u = vel[i];
-                // S = -(m v v + W) in LAMMPS order xx, yy, zz, xy, xz, yz; W's xy and yz
-                // entries do not enter its plane components.
+                // S = -(m v v + W), of which the columns xx, yy, zz, xz were read.
                 let contact_virial = atom_cols.as_ref().map_or([0.0; 4], |cols| {
                     let w = |k: usize, a: usize, b: usize| -cols[k][i] - mass * u[a] * u[b];
-                    point.symmetric_tensor(w(0, 0, 0), w(1, 1, 1), w(2, 2, 2), w(4, 0, 2))
+                    point.symmetric_tensor(w(0, 0, 0), w(1, 1, 1), w(2, 2, 2), w(3, 0, 2))
                 });
                 PolarParticle {
                     point,
