@@ -20,7 +20,7 @@ use std::collections::HashMap;
 use rayon::prelude::*;
 
 use super::CgError;
-use super::bins::{Binning, MAX_STENCIL, StencilNode};
+use super::bins::{Binning, MAX_SLOTS, MAX_STENCIL, StencilNode};
 use super::fields::{CgFields, DeriveOptions};
 use super::options::{CgOptions, FrameRef, StressSource};
 use super::polar::{PlaneComponents, PolarPoint, RR, RT, TT, YY};
@@ -46,6 +46,11 @@ const NO_PAIR: u16 = u16::MAX;
 
 /// `rows` entry of a bin that keeps no sums.
 const NO_ROW: u32 = u32::MAX;
+
+/// Size of the sums (bytes) above which a frame's grains are added in the order of their
+/// bins' rows ([`Accumulator::add_particles`]): about a core's L2 cache. Smaller sums (a
+/// profile's, a few kB) stay in the cache in any order, and sorting would only cost.
+const SORT_ABOVE_BYTES: usize = 1 << 20;
 
 /// Per-bin sums over the frames of a window.
 #[derive(Debug, Clone)]
@@ -82,6 +87,10 @@ impl<B: Binning> Accumulator<B> {
     /// An empty accumulator over `bins`.
     pub fn new(bins: B, options: CgOptions) -> Self {
         let slots = bins.slots();
+        assert!(
+            slots <= MAX_SLOTS,
+            "a binning with {slots} stencil slots; at most {MAX_SLOTS} are supported"
+        );
         let mut pair_index = vec![NO_PAIR; slots * slots];
         let mut pairs = Vec::new();
         for k in 0..slots {
@@ -236,35 +245,91 @@ impl<B: Binning> Accumulator<B> {
     }
 
     /// The particle sums of one frame; returns how many particles went into a bin's sums.
+    ///
+    /// Sums larger than [`SORT_ABOVE_BYTES`] (a full-scale map's) are visited in the order
+    /// of their rows: the grains are put in order of their bin first, stably, so each bin
+    /// still receives its grains in the frame's order and every sum is the same to the bit;
+    /// but the sums are then walked through once, instead of a row fetched from memory for
+    /// nearly every grain of a dump in id order.
     fn add_particles(&mut self, polar: &PolarParticles) -> u64 {
+        if self.sums.len() * size_of::<f64>() <= SORT_ABOVE_BYTES {
+            self.add_in_frame_order(polar)
+        } else {
+            self.add_in_row_order(polar)
+        }
+    }
+
+    /// [`add_particles`](Self::add_particles) one grain after the other.
+    fn add_in_frame_order(&mut self, polar: &PolarParticles) -> u64 {
         let virial = polar.has_contact_virial;
         let mut stencil = [StencilNode::default(); MAX_STENCIL];
         let mut binned = 0;
         for p in &polar.particles {
-            if let Some(b) = self.bins.locate(&p.point) {
-                if self.add_particle(b, p, virial, &mut stencil) {
-                    binned += 1;
-                }
+            let Some((b, k)) = self.bins.locate_stencil(&p.point, &mut stencil) else {
+                continue;
+            };
+            if let Some(at) = self.offset(b) {
+                self.add_particle(at, p, virial, &stencil[..k]);
+                binned += 1;
             }
         }
         binned
     }
 
-    /// One particle's sums, in bin `b`; `false` if the bin keeps none. The products are
-    /// formed as in Eqs. 22-23 read left to right (m v_a v_c as (m v_a) v_c, m w_k w_l as
-    /// (m w_k) w_l), with the common factors taken out of the loops.
+    /// [`add_particles`](Self::add_particles) in the order of the bins' rows.
+    fn add_in_row_order(&mut self, polar: &PolarParticles) -> u64 {
+        let virial = polar.has_contact_virial;
+        let mut stencil = [StencilNode::default(); MAX_STENCIL];
+        let ordered = self.in_row_order(polar);
+        for &(b, i) in &ordered {
+            let p = &polar.particles[i];
+            let k = self.bins.stencil(b, &p.point, &mut stencil);
+            let at = self.offset(b).expect("the ordered bins keep sums");
+            self.add_particle(at, p, virial, &stencil[..k]);
+        }
+        ordered.len() as u64
+    }
+
+    /// The (bin, particle index) of each particle inside a bin that keeps sums, in order of
+    /// the bins' rows and, within a bin, of the particles (a counting sort, which is stable).
+    fn in_row_order(&self, polar: &PolarParticles) -> Vec<(usize, usize)> {
+        let located: Vec<(usize, usize)> = polar
+            .particles
+            .iter()
+            .enumerate()
+            .filter_map(|(i, p)| {
+                let b = self.bins.locate(&p.point)?;
+                (self.rows[b] != NO_ROW).then_some((b, i))
+            })
+            .collect();
+        let n_rows = self.sums.len() / self.stride;
+        let mut next = vec![0usize; n_rows + 1];
+        for &(b, _) in &located {
+            next[self.rows[b] as usize + 1] += 1;
+        }
+        for r in 0..n_rows {
+            next[r + 1] += next[r];
+        }
+        let mut ordered = vec![(0, 0); located.len()];
+        for &(b, i) in &located {
+            let at = &mut next[self.rows[b] as usize];
+            ordered[*at] = (b, i);
+            *at += 1;
+        }
+        ordered
+    }
+
+    /// One particle's sums, in the bin whose sums start at `at`, with its stencil. The
+    /// products are formed as in Eqs. 22-23 read left to right (m v_a v_c as (m v_a) v_c,
+    /// m w_k w_l as (m w_k) w_l), with the common factors taken out of the loops.
     fn add_particle(
         &mut self,
-        b: usize,
+        at: usize,
         p: &PolarParticle,
         virial: bool,
-        stencil: &mut [StencilNode; MAX_STENCIL],
-    ) -> bool {
-        let Some(at) = self.offset(b) else {
-            return false;
-        };
+        stencil: &[StencilNode],
+    ) {
         let slots = self.slots;
-        let k = self.bins.stencil(b, &p.point, stencil);
         let s = &mut self.sums[at..at + self.stride];
         let (head, rest) = s.split_at_mut(S1);
         let head: &mut [f64; S1] = head.try_into().expect("S1 sums before the stencil's");
@@ -280,14 +345,14 @@ impl<B: Binning> Accumulator<B> {
         for (q, a, c) in PLANE {
             head[MVV + q] += mv[a] * v[c];
         }
-        for (i, na) in stencil[..k].iter().enumerate() {
+        for (i, na) in stencil.iter().enumerate() {
             let mw = m * na.weight;
             let s1_node = &mut s1[3 * na.slot..3 * na.slot + 3];
             for c in 0..3 {
                 s1_node[c] += mw * v[c];
             }
             let pair_row = &self.pair_index[na.slot * slots..(na.slot + 1) * slots];
-            for nb in &stencil[i..k] {
+            for nb in &stencil[i..] {
                 s2[pair_row[nb.slot] as usize] += mw * nb.weight;
             }
         }
@@ -296,7 +361,6 @@ impl<B: Binning> Accumulator<B> {
                 *sum += w;
             }
         }
-        true
     }
 
     fn add_contacts(
@@ -442,15 +506,15 @@ impl<B: Binning> Accumulator<B> {
             // particle in the window) takes the bin's own mean.
             let mut streaming: PlaneComponents = [0.0; 4];
             if s[COUNT] > 0.0 {
-                let node_v: Vec<[f64; 3]> = (0..slots)
-                    .map(|sl| {
-                        self.bins
-                            .slot_node(b, sl)
-                            .map(|k| mean_v[k])
-                            .filter(|v| v[0].is_finite())
-                            .unwrap_or(v)
-                    })
-                    .collect();
+                let mut node_v = [[0.0; 3]; MAX_SLOTS];
+                for (sl, node) in node_v[..slots].iter_mut().enumerate() {
+                    *node = self
+                        .bins
+                        .slot_node(b, sl)
+                        .map(|k| mean_v[k])
+                        .filter(|v| v[0].is_finite())
+                        .unwrap_or(v);
+                }
                 let (s1, s2) = s[S1..].split_at(3 * slots);
                 for (q, a, c) in PLANE {
                     let mut x = s[MVV + q];
@@ -545,6 +609,43 @@ mod tests {
             vel: Some(vec![[0.0, 0.0, -1.0], [0.0, 0.0, -1.0]]),
             ..ParticleFrame::default()
         }
+    }
+
+    #[test]
+    fn grains_added_in_the_order_of_their_squares_give_the_same_sums_to_the_bit() {
+        use rand::{Rng, SeedableRng};
+        let grid = crate::cg::GridBins::new(-2.0, 1.0, 0.1, 40, 20, 60f64.to_radians(), 1.0);
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let n = 5000;
+        let frame = ParticleFrame {
+            id: (1..=n as u64).collect(),
+            pos: (0..n)
+                .map(|_| [rng.random_range(-2.1..2.1), 0.0, rng.random_range(0.9..3.1)])
+                .collect(),
+            radius: Some((0..n).map(|_| rng.random_range(0.04..0.06)).collect()),
+            vel: Some(
+                (0..n)
+                    .map(|_| {
+                        [
+                            rng.random_range(-1.0..1.0),
+                            0.1,
+                            rng.random_range(-2.0..0.0),
+                        ]
+                    })
+                    .collect(),
+            ),
+            ..ParticleFrame::default()
+        };
+        let polar = PolarParticles::new(&frame, &options()).unwrap();
+        let mut in_frame_order = Accumulator::new(grid, options());
+        let mut in_row_order = in_frame_order.clone();
+        let binned = in_frame_order.add_in_frame_order(&polar);
+        assert!(binned > 1000 && binned < n as u64, "{binned} of {n} binned");
+        assert_eq!(in_row_order.add_in_row_order(&polar), binned);
+        let bits = |a: &Accumulator<crate::cg::GridBins>| -> Vec<u64> {
+            a.sums.iter().map(|x| x.to_bits()).collect()
+        };
+        assert_eq!(bits(&in_frame_order), bits(&in_row_order));
     }
 
     #[test]

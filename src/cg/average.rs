@@ -103,19 +103,17 @@ pub fn average_runs(runs: &[CgFields]) -> Result<RunAverage, CgError> {
     let mut sc = se.columns_mut();
     for j in 0..mc.len() {
         for b in 0..n {
-            let vals: Vec<f64> = cols
-                .iter()
-                .map(|c| c[j][b])
-                .filter(|v| v.is_finite())
-                .collect();
-            let k = vals.len();
+            // Walked again for each sum rather than collected: a map has thousands of bins
+            // times dozens of columns, and a vector for each was most of the time.
+            let finite = || cols.iter().map(|c| c[j][b]).filter(|v| v.is_finite());
+            let k = finite().count();
             if k == 0 {
                 continue;
             }
-            let mu = vals.iter().sum::<f64>() / k as f64;
+            let mu = finite().sum::<f64>() / k as f64;
             mc[j].1[b] = mu;
             if k >= 2 {
-                let var = vals.iter().map(|v| (v - mu).powi(2)).sum::<f64>() / (k - 1) as f64;
+                let var = finite().map(|v| (v - mu).powi(2)).sum::<f64>() / (k - 1) as f64;
                 sc[j].1[b] = (var / k as f64).sqrt();
             }
         }

@@ -10,6 +10,9 @@ use super::polar::PolarPoint;
 /// At most this many nodes in an interpolation stencil (bilinear: 4).
 pub const MAX_STENCIL: usize = 4;
 
+/// At most this many slots ([`Binning::slots`]) a stencil can refer to (a square's 3 x 3).
+pub const MAX_SLOTS: usize = 9;
+
 /// One node of an interpolation stencil: local slot (relative to the particle's bin), global
 /// bin index of the node and weight.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -47,6 +50,16 @@ pub trait Binning: Sync + Send + Clone {
     /// Interpolation stencil of the mean velocity at `p`, which lies in `bin`; returns the
     /// number of nodes written.
     fn stencil(&self, bin: usize, p: &PolarPoint, out: &mut [StencilNode; MAX_STENCIL]) -> usize;
+    /// [`locate`](Self::locate) and [`stencil`](Self::stencil) at once: the bin and the number
+    /// of stencil nodes written. A binning whose two steps share work overrides it.
+    fn locate_stencil(
+        &self,
+        p: &PolarPoint,
+        out: &mut [StencilNode; MAX_STENCIL],
+    ) -> Option<(usize, usize)> {
+        let bin = self.locate(p)?;
+        Some((bin, self.stencil(bin, p, out)))
+    }
     /// Appends the parameters t in (0, 1) where the segment a + t (b - a) (relative to the
     /// apex) crosses a bin boundary, unsorted.
     fn crossings(&self, a: [f64; 2], b: [f64; 2], out: &mut Vec<f64>);
@@ -249,6 +262,68 @@ impl GridBins {
     fn ixz(&self, bin: usize) -> (usize, usize) {
         (bin % self.nx, bin / self.nx)
     }
+
+    /// Position in units of squares from the grid's lower-left corner.
+    fn grid_coordinates(&self, p: &PolarPoint) -> [f64; 2] {
+        [(p.xz[0] - self.x0) / self.h, (p.xz[1] - self.z0) / self.h]
+    }
+
+    /// Column and row of the square holding `p`, with its grid coordinates; `None` off the
+    /// grid.
+    fn square_of(&self, p: &PolarPoint) -> Option<(usize, usize, [f64; 2])> {
+        let f = self.grid_coordinates(p);
+        let [fx, fz] = f;
+        if fx < 0.0 || fz < 0.0 || fx >= self.nx as f64 || fz >= self.nz as f64 {
+            return None;
+        }
+        Some((
+            (fx as usize).min(self.nx - 1),
+            (fz as usize).min(self.nz - 1),
+            f,
+        ))
+    }
+
+    /// The stencil of a point at grid coordinates `f` in square (ix, iz): bilinear between
+    /// the four nearest square centres; along an axis where the neighbour is off the grid the
+    /// value is held constant.
+    fn stencil_in(
+        &self,
+        ix: usize,
+        iz: usize,
+        [fx, fz]: [f64; 2],
+        out: &mut [StencilNode; MAX_STENCIL],
+    ) -> usize {
+        let axis = |f: f64, i: usize, n: usize| -> [(isize, f64); 2] {
+            let t = f - (i as f64 + 0.5);
+            let o: isize = if t >= 0.0 { 1 } else { -1 };
+            let j = i as isize + o;
+            if j < 0 || j as usize >= n {
+                [(0, 1.0), (o, 0.0)]
+            } else {
+                [(0, 1.0 - t.abs()), (o, t.abs())]
+            }
+        };
+        let ax = axis(fx, ix, self.nx);
+        let az = axis(fz, iz, self.nz);
+        let mut k = 0;
+        for &(ox, wx) in &ax {
+            for &(oz, wz) in &az {
+                let w = wx * wz;
+                if w == 0.0 {
+                    continue;
+                }
+                let slot = ((oz + 1) * 3 + ox + 1) as usize;
+                let node = ((iz as isize + oz) as usize) * self.nx + (ix as isize + ox) as usize;
+                out[k] = StencilNode {
+                    slot,
+                    node,
+                    weight: w,
+                };
+                k += 1;
+            }
+        }
+        k
+    }
 }
 
 impl Binning for GridBins {
@@ -256,15 +331,7 @@ impl Binning for GridBins {
         self.nx * self.nz
     }
     fn locate(&self, p: &PolarPoint) -> Option<usize> {
-        let fx = (p.xz[0] - self.x0) / self.h;
-        let fz = (p.xz[1] - self.z0) / self.h;
-        if fx < 0.0 || fz < 0.0 || fx >= self.nx as f64 || fz >= self.nz as f64 {
-            return None;
-        }
-        let (ix, iz) = (
-            (fx as usize).min(self.nx - 1),
-            (fz as usize).min(self.nz - 1),
-        );
+        let (ix, iz, _) = self.square_of(p)?;
         Some(iz * self.nx + ix)
     }
     fn volume(&self, bin: usize) -> f64 {
@@ -308,36 +375,15 @@ impl Binning for GridBins {
     // the grid the value is held constant.
     fn stencil(&self, bin: usize, p: &PolarPoint, out: &mut [StencilNode; MAX_STENCIL]) -> usize {
         let (ix, iz) = self.ixz(bin);
-        let axis = |f: f64, i: usize, n: usize| -> [(isize, f64); 2] {
-            let t = f - (i as f64 + 0.5);
-            let o: isize = if t >= 0.0 { 1 } else { -1 };
-            let j = i as isize + o;
-            if j < 0 || j as usize >= n {
-                [(0, 1.0), (o, 0.0)]
-            } else {
-                [(0, 1.0 - t.abs()), (o, t.abs())]
-            }
-        };
-        let ax = axis((p.xz[0] - self.x0) / self.h, ix, self.nx);
-        let az = axis((p.xz[1] - self.z0) / self.h, iz, self.nz);
-        let mut k = 0;
-        for &(ox, wx) in &ax {
-            for &(oz, wz) in &az {
-                let w = wx * wz;
-                if w == 0.0 {
-                    continue;
-                }
-                let slot = ((oz + 1) * 3 + ox + 1) as usize;
-                let node = ((iz as isize + oz) as usize) * self.nx + (ix as isize + ox) as usize;
-                out[k] = StencilNode {
-                    slot,
-                    node,
-                    weight: w,
-                };
-                k += 1;
-            }
-        }
-        k
+        self.stencil_in(ix, iz, self.grid_coordinates(p), out)
+    }
+    fn locate_stencil(
+        &self,
+        p: &PolarPoint,
+        out: &mut [StencilNode; MAX_STENCIL],
+    ) -> Option<(usize, usize)> {
+        let (ix, iz, f) = self.square_of(p)?;
+        Some((iz * self.nx + ix, self.stencil_in(ix, iz, f, out)))
     }
     fn crossings(&self, a: [f64; 2], b: [f64; 2], out: &mut Vec<f64>) {
         for (axis, o, n) in [(0, self.x0, self.nx), (1, self.z0, self.nz)] {
@@ -488,5 +534,33 @@ mod tests {
         );
         let radial = RadialBins::from_exit(1.0, 2.0, 0.1, 0.5, 1.0);
         check(&radial, (0..2000).map(|i| [0.0, 0.9 + 0.0006 * i as f64]));
+    }
+
+    #[test]
+    fn a_grids_square_and_stencil_at_once_are_its_locate_and_stencil() {
+        let grid = GridBins::new(-1.0, 0.0, 0.1, 20, 20, 1.0, 1.0);
+        let (mut apart, mut at_once) = (
+            [StencilNode::default(); MAX_STENCIL],
+            [StencilNode::default(); MAX_STENCIL],
+        );
+        let mut inside = 0;
+        // Off the grid on every side, on its edges and on square centres too.
+        for i in 0..48_000 {
+            let xz = [
+                -1.05 + 0.0131 * (i % 170) as f64,
+                -0.05 + 0.0075 * (i / 170) as f64,
+            ];
+            let p = PolarPoint::from_xz(xz);
+            let both = grid.locate_stencil(&p, &mut at_once);
+            let Some(b) = grid.locate(&p) else {
+                assert_eq!(both, None, "{xz:?}");
+                continue;
+            };
+            inside += 1;
+            let k = grid.stencil(b, &p, &mut apart);
+            assert_eq!(both, Some((b, k)), "{xz:?}");
+            assert_eq!(at_once[..k], apart[..k], "{xz:?}");
+        }
+        assert!(inside > 20_000 && inside < 48_000, "{inside}");
     }
 }

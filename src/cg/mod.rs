@@ -19,7 +19,9 @@ mod window;
 
 pub use accumulate::{Accumulator, accumulate_par};
 pub use average::{ErrorSource, RunAverage, average_blocks, average_runs};
-pub use bins::{Binning, GridBins, MAX_STENCIL, RadialBins, StencilNode, square_in_wedge_area};
+pub use bins::{
+    Binning, GridBins, MAX_SLOTS, MAX_STENCIL, RadialBins, StencilNode, square_in_wedge_area,
+};
 pub use error::CgError;
 pub use fields::{CgFields, DeriveOptions, Layout, ShearRate};
 pub use options::{CgOptions, FrameRef, StressSource};
