@@ -47,11 +47,6 @@ const NO_PAIR: u16 = u16::MAX;
 /// `rows` entry of a bin that keeps no sums.
 const NO_ROW: u32 = u32::MAX;
 
-/// Size of the sums (bytes) above which a frame's grains are added in the order of their
-/// bins' rows ([`Accumulator::add_particles`]): about a core's L2 cache. Smaller sums (a
-/// profile's, a few kB) stay in the cache in any order, and sorting would only cost.
-const SORT_ABOVE_BYTES: usize = 1 << 20;
-
 /// Per-bin sums over the frames of a window.
 #[derive(Debug, Clone)]
 pub struct Accumulator<B: Binning> {
@@ -245,22 +240,7 @@ impl<B: Binning> Accumulator<B> {
     }
 
     /// The particle sums of one frame; returns how many particles went into a bin's sums.
-    ///
-    /// Sums larger than [`SORT_ABOVE_BYTES`] (a full-scale map's) are visited in the order
-    /// of their rows: the grains are put in order of their bin first, stably, so each bin
-    /// still receives its grains in the frame's order and every sum is the same to the bit;
-    /// but the sums are then walked through once, instead of a row fetched from memory for
-    /// nearly every grain of a dump in id order.
     fn add_particles(&mut self, polar: &PolarParticles) -> u64 {
-        if self.sums.len() * size_of::<f64>() <= SORT_ABOVE_BYTES {
-            self.add_in_frame_order(polar)
-        } else {
-            self.add_in_row_order(polar)
-        }
-    }
-
-    /// [`add_particles`](Self::add_particles) one grain after the other.
-    fn add_in_frame_order(&mut self, polar: &PolarParticles) -> u64 {
         let virial = polar.has_contact_virial;
         let mut stencil = [StencilNode::default(); MAX_STENCIL];
         let mut binned = 0;
@@ -274,49 +254,6 @@ impl<B: Binning> Accumulator<B> {
             }
         }
         binned
-    }
-
-    /// [`add_particles`](Self::add_particles) in the order of the bins' rows.
-    fn add_in_row_order(&mut self, polar: &PolarParticles) -> u64 {
-        let virial = polar.has_contact_virial;
-        let mut stencil = [StencilNode::default(); MAX_STENCIL];
-        let ordered = self.in_row_order(polar);
-        for &(b, i) in &ordered {
-            let p = &polar.particles[i];
-            let k = self.bins.stencil(b, &p.point, &mut stencil);
-            let at = self.offset(b).expect("the ordered bins keep sums");
-            self.add_particle(at, p, virial, &stencil[..k]);
-        }
-        ordered.len() as u64
-    }
-
-    /// The (bin, particle index) of each particle inside a bin that keeps sums, in order of
-    /// the bins' rows and, within a bin, of the particles (a counting sort, which is stable).
-    fn in_row_order(&self, polar: &PolarParticles) -> Vec<(usize, usize)> {
-        let located: Vec<(usize, usize)> = polar
-            .particles
-            .iter()
-            .enumerate()
-            .filter_map(|(i, p)| {
-                let b = self.bins.locate(&p.point)?;
-                (self.rows[b] != NO_ROW).then_some((b, i))
-            })
-            .collect();
-        let n_rows = self.sums.len() / self.stride;
-        let mut next = vec![0usize; n_rows + 1];
-        for &(b, _) in &located {
-            next[self.rows[b] as usize + 1] += 1;
-        }
-        for r in 0..n_rows {
-            next[r + 1] += next[r];
-        }
-        let mut ordered = vec![(0, 0); located.len()];
-        for &(b, i) in &located {
-            let at = &mut next[self.rows[b] as usize];
-            ordered[*at] = (b, i);
-            *at += 1;
-        }
-        ordered
     }
 
     /// One particle's sums, in the bin whose sums start at `at`, with its stencil. The
@@ -609,43 +546,6 @@ mod tests {
             vel: Some(vec![[0.0, 0.0, -1.0], [0.0, 0.0, -1.0]]),
             ..ParticleFrame::default()
         }
-    }
-
-    #[test]
-    fn grains_added_in_the_order_of_their_squares_give_the_same_sums_to_the_bit() {
-        use rand::{Rng, SeedableRng};
-        let grid = crate::cg::GridBins::new(-2.0, 1.0, 0.1, 40, 20, 60f64.to_radians(), 1.0);
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-        let n = 5000;
-        let frame = ParticleFrame {
-            id: (1..=n as u64).collect(),
-            pos: (0..n)
-                .map(|_| [rng.random_range(-2.1..2.1), 0.0, rng.random_range(0.9..3.1)])
-                .collect(),
-            radius: Some((0..n).map(|_| rng.random_range(0.04..0.06)).collect()),
-            vel: Some(
-                (0..n)
-                    .map(|_| {
-                        [
-                            rng.random_range(-1.0..1.0),
-                            0.1,
-                            rng.random_range(-2.0..0.0),
-                        ]
-                    })
-                    .collect(),
-            ),
-            ..ParticleFrame::default()
-        };
-        let polar = PolarParticles::new(&frame, &options()).unwrap();
-        let mut in_frame_order = Accumulator::new(grid, options());
-        let mut in_row_order = in_frame_order.clone();
-        let binned = in_frame_order.add_in_frame_order(&polar);
-        assert!(binned > 1000 && binned < n as u64, "{binned} of {n} binned");
-        assert_eq!(in_row_order.add_in_row_order(&polar), binned);
-        let bits = |a: &Accumulator<crate::cg::GridBins>| -> Vec<u64> {
-            a.sums.iter().map(|x| x.to_bits()).collect()
-        };
-        assert_eq!(bits(&in_frame_order), bits(&in_row_order));
     }
 
     #[test]
