@@ -452,22 +452,26 @@ impl<B: Binning> Accumulator<B> {
                         .filter(|v| v[0].is_finite())
                         .unwrap_or(v);
                 }
+                // The four components side by side, each summed in the same order as alone.
                 let (s1, s2) = s[S1..].split_at(3 * slots);
-                for (q, a, c) in PLANE {
-                    let mut x = s[MVV + q];
-                    for (s1k, vk) in s1.chunks_exact(3).zip(&node_v) {
-                        x -= s1k[a] * vk[c] + vk[a] * s1k[c];
+                for (q, _, _) in PLANE {
+                    streaming[q] = s[MVV + q];
+                }
+                for (s1k, vk) in s1.chunks_exact(3).zip(&node_v) {
+                    for (q, a, c) in PLANE {
+                        streaming[q] -= s1k[a] * vk[c] + vk[a] * s1k[c];
                     }
-                    for (s2kl, &(k, l)) in s2.iter().zip(&self.pairs) {
-                        let (vk, vl) = (node_v[k], node_v[l]);
+                }
+                for (s2kl, &(k, l)) in s2.iter().zip(&self.pairs) {
+                    let (vk, vl) = (&node_v[k], &node_v[l]);
+                    for (q, a, c) in PLANE {
                         let vv = if k == l {
                             vk[a] * vk[c]
                         } else {
                             vk[a] * vl[c] + vl[a] * vk[c]
                         };
-                        x += s2kl * vv;
+                        streaming[q] += s2kl * vv;
                     }
-                    streaming[q] = x;
                 }
             }
             let contact: PlaneComponents = match self.options.stress {

@@ -101,19 +101,39 @@ pub fn average_runs(runs: &[CgFields]) -> Result<RunAverage, CgError> {
         .collect();
     let mut mc = mean.columns_mut();
     let mut sc = se.columns_mut();
+    // Column by column, run after run over the bins: each bin's values are still summed in
+    // the order of the runs, from the neutral element `Iterator::sum` starts from, so the
+    // results are those of summing each bin's values on their own, without walking the runs
+    // once for every bin.
+    let zero: f64 = std::iter::empty::<f64>().sum();
     for j in 0..mc.len() {
+        let mut count = vec![0usize; n];
+        let mut sum = vec![zero; n];
+        for c in &cols {
+            for ((k, x), &v) in count.iter_mut().zip(&mut sum).zip(c[j]) {
+                if v.is_finite() {
+                    *k += 1;
+                    *x += v;
+                }
+            }
+        }
+        let mu: Vec<f64> = sum.iter().zip(&count).map(|(x, &k)| x / k as f64).collect();
+        let mut squares = vec![zero; n];
+        for c in &cols {
+            for ((q, &v), &m) in squares.iter_mut().zip(c[j]).zip(&mu) {
+                if v.is_finite() {
+                    *q += (v - m).powi(2);
+                }
+            }
+        }
         for b in 0..n {
-            // Walked again for each sum rather than collected: a map has thousands of bins
-            // times dozens of columns, and a vector for each was most of the time.
-            let finite = || cols.iter().map(|c| c[j][b]).filter(|v| v.is_finite());
-            let k = finite().count();
+            let k = count[b];
             if k == 0 {
                 continue;
             }
-            let mu = finite().sum::<f64>() / k as f64;
-            mc[j].1[b] = mu;
+            mc[j].1[b] = mu[b];
             if k >= 2 {
-                let var = finite().map(|v| (v - mu).powi(2)).sum::<f64>() / (k - 1) as f64;
+                let var = squares[b] / (k - 1) as f64;
                 sc[j].1[b] = (var / k as f64).sqrt();
             }
         }
