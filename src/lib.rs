@@ -8,7 +8,7 @@
 //! [`scene`] and [`frame`] -> [`io`] (LAMMPS files and tables) -> LAMMPS decks ([`deck`]) or
 //! the native DEM ([`dem`]) -> coarse-graining ([`cg`]) -> fits ([`fit`]) -> the main job
 //! ([`analysis`]) -> figures ([`plot`]) -> Table II and the report ([`report`]) -> a study's
-//! jobs on this machine ([`runner`]) -> the benchmarks ([`bench`]) -> the command line
+//! jobs on this machine ([`runner`]) -> the benchmarks ([`bench`](mod@bench)) -> the command line
 //! ([`cli`]). The models ([`theory`]: Savage, mu-I, Eq. 29) take numbers, not data, and sit
 //! below them all.
 //!

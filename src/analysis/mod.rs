@@ -484,8 +484,8 @@ fn flow_across_the_wedge(
     angular_of_map(m, scene, r2)
 }
 
-/// -r v_r against theta ([`angular_profiles`]) at [`ANGULAR_RADII`] of the fill r1..r2 (cm),
-/// in annuli one d_p either side, from a 2-D map.
+/// -r v_r against theta ([`angular_profiles`]) at a quarter, half and three quarters of the fill
+/// r1..r2 (cm), in annuli one d_p either side, from a 2-D map.
 pub fn angular_of_map(m: &RunAverage, scene: &HopperScene, r2: f64) -> Vec<AngularProfile> {
     let theta_w = scene.geometry.theta_w();
     let r1 = scene.geometry.r1();

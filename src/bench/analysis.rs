@@ -7,7 +7,7 @@
 //! from them (no contact dumps); the grains fill the wedge to the cut radius and drain at a
 //! steady rate to a tenth of the fill over about `--size-mb` of frames (at least 20). The
 //! reader is timed parsing every column, as `bench reader` does; the main job is
-//! [`crate::analysis::run`] writing its tables to a scratch folder.
+//! [`crate::analysis::run()`] writing its tables to a scratch folder.
 
 use std::time::Instant;
 
