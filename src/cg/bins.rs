@@ -40,7 +40,7 @@ pub trait Binning: Sync + Send + Clone {
     fn polar_centre(&self, bin: usize) -> [f64; 2];
     /// Neighbour structure, for measured velocity gradients.
     fn layout(&self) -> Layout;
-    /// Number of local slots a stencil can refer to.
+    /// Number of local slots a stencil can refer to, at most [`MAX_SLOTS`].
     fn slots(&self) -> usize;
     /// Bin at `slot` relative to `bin`, if it exists.
     fn slot_node(&self, bin: usize, slot: usize) -> Option<usize>;

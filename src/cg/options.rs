@@ -11,7 +11,8 @@ use crate::frame::{ContactFrame, ParticleFrame};
 pub enum StressSource {
     /// Eq. 24 from the contact list (`dump local` or the native DEM). Each pair must appear
     /// once; each contact's F_ij (x) r_ij is shared among the bins its branch vector passes
-    /// through in proportion to the length inside each (see [`Accumulator::add_frame`](super::Accumulator::add_frame)).
+    /// through in proportion to the length inside each (see
+    /// [`Accumulator::add_frame`](super::Accumulator::add_frame)).
     Contacts,
     /// From LAMMPS `compute stress/atom` columns `{prefix}[1]..{prefix}[6]` (xx, yy, zz, xy,
     /// xz, yz), which hold -(stress x volume) including the kinetic term m v v with the raw
@@ -103,7 +104,8 @@ pub struct CgOptions {
     pub rho_p: f64,
 }
 
-/// A borrowed frame with its contact list, the unit of work of [`accumulate_par`](super::accumulate_par).
+/// A borrowed frame with its contact list, the unit of work of
+/// [`accumulate_par`](super::accumulate_par).
 #[derive(Debug, Clone, Copy)]
 pub struct FrameRef<'a> {
     /// Particles.

@@ -67,7 +67,7 @@ pub fn write_table(df: &mut DataFrame, path: &Path) -> Result<()> {
     }
     let file = File::create(path).with_context(|| format!("creating {}", path.display()))?;
     // Both writers hand over a few bytes at a time (a Parquet page header, a CSV batch):
-    // unbuffered, a map's tables took some 20 000 write calls.
+    // unbuffered, one run's tables took about 23 000 write calls.
     let mut out = BufWriter::with_capacity(1 << 20, file);
     let written = if ext == "csv" {
         CsvWriter::new(&mut out).finish(df)
