@@ -71,6 +71,57 @@ fn head_on(c: &ContactParams, dt: f64, v0: f64) -> (f64, f64) {
     (vrel / (2.0 * v0), contact_steps as f64 * dt)
 }
 
+/// The half kick's factors (dt/2 over the mass and the moment of inertia) are kept per grain
+/// in the engine's order, which every list build changes: a light grain grazes a heavy one
+/// and flies on past it, so that the builds put it first, then last, and the
+/// momentum of the two stays what it was to rounding (factors of the other grain would give
+/// the light one the heavy one's 1/m).
+#[test]
+fn unequal_grains_reordered_by_the_builds_keep_their_momentum() {
+    let (d_heavy, d_light) = (0.15, 0.1);
+    let mut p = Particles::default();
+    p.push(1, [0.0; 3], [0.0; 3], 0.5 * d_heavy, mass(d_heavy));
+    p.push(
+        2,
+        [-0.3, 0.0, 0.12],
+        [90.0, 0.0, 0.0],
+        0.5 * d_light,
+        mass(d_light),
+    );
+    let momentum = |e: &Engine| -> [f64; 2] {
+        let p = &e.particles;
+        [0, 2].map(|a| (0..2).map(|i| p.mass[i] * p.vel[i][a]).sum())
+    };
+    let c = s2_contact(0.5);
+    let mut e = Engine::new(config(&c, 1e-6, vec![], BodyForce::None, open_domain()), p).unwrap();
+    assert_eq!(
+        e.particles.id,
+        [2, 1],
+        "the build should put the light grain first"
+    );
+    let before = momentum(&e);
+    e.run(8000).unwrap();
+    assert_eq!(
+        e.particles.id,
+        [1, 2],
+        "a build should put the light grain last now: {:?}",
+        e.particles.pos
+    );
+    let heavy = &e.particles.vel[0];
+    assert!(
+        heavy[2].abs() > 1.0,
+        "the grains should have touched: {heavy:?}"
+    );
+    let scale = mass(d_light) * 90.0;
+    let after = momentum(&e);
+    for a in 0..2 {
+        assert!(
+            (after[a] - before[a]).abs() < 1e-12 * scale,
+            "momentum {before:?} -> {after:?}"
+        );
+    }
+}
+
 #[test]
 fn head_on_pair_has_restitution_088_and_the_analytic_contact_time() {
     let c = s2_contact(0.5);

@@ -159,7 +159,7 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
             let share = |x: f64| 100.0 * x / t.total();
             println!(
                 "{:>5}  {:.2} {:.2} {:.2}; {} {}; integrate {:.0} %, neighbour lists {:.0} %, \
-                 pairs {:.0} %, walls and gravity {:.0} %, second kick {:.0} %",
+                 pairs {:.0} %, walls, gravity and second kick {:.0} %",
                 r.threads,
                 n.verlet_entries_per_grain,
                 n.near_entries_per_grain,
@@ -169,8 +169,7 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
                 share(t.integrate_first),
                 share(t.neighbor),
                 share(t.pairs),
-                share(t.walls_and_gravity),
-                share(t.integrate_second)
+                share(t.walls_gravity_and_kick)
             );
         }
     }

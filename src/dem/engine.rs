@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::body_force::BodyForce;
 use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
-use super::integrator::{final_integrate, initial_integrate};
+use super::integrator::{KickFactors, half_kick, initial_integrate, kick_factors};
 use super::neighbor::{Domain, NEAR_SKIN_FRACTION, NeighborList};
 use super::pair_pass::{BlockPass, DEEP_OVERLAP_FRACTION, MAX_OVERLAP_FRACTION, Worst, worse};
 use super::state::{Particles, add_assign, sub_assign, sub_scaled};
@@ -65,20 +65,15 @@ pub struct PhaseTimes {
     pub neighbor: f64,
     /// The pair-force pass over the near list.
     pub pairs: f64,
-    /// Cross-block pair forces, walls and gravity.
-    pub walls_and_gravity: f64,
-    /// Second half kick.
-    pub integrate_second: f64,
+    /// Cross-block pair forces, walls and gravity, and the second half kick, which each grain
+    /// takes as soon as its force is complete (one pass over the grains, not two).
+    pub walls_gravity_and_kick: f64,
 }
 
 impl PhaseTimes {
     /// All stages together (s).
     pub fn total(&self) -> f64 {
-        self.integrate_first
-            + self.neighbor
-            + self.pairs
-            + self.walls_and_gravity
-            + self.integrate_second
+        self.integrate_first + self.neighbor + self.pairs + self.walls_gravity_and_kick
     }
 }
 
@@ -199,6 +194,9 @@ pub struct Engine {
     any_fixed: bool,
     /// SIMD instruction set of the pair pass, detected once.
     arch: pulp::Arch,
+    /// Each grain's half-kick factors, in the particles' order (made anew at every build,
+    /// which reorders them).
+    kick: Vec<KickFactors>,
 }
 
 impl Engine {
@@ -234,8 +232,10 @@ impl Engine {
             wall_slot,
             any_fixed: false,
             arch: pulp::Arch::new(),
+            kick: Vec::new(),
         };
         e.any_fixed = e.particles.any_fixed();
+        e.kick = kick_factors(&e.particles, e.config.law.dt);
         e.near_walls = e.wall_candidates();
         e.refresh_near();
         e.compute_forces(false)?;
@@ -302,8 +302,10 @@ impl Engine {
             wall_slot,
             any_fixed: false,
             arch: pulp::Arch::new(),
+            kick: Vec::new(),
         };
         e.any_fixed = e.particles.any_fixed();
+        e.kick = kick_factors(&e.particles, e.config.law.dt);
         Ok(e)
     }
 
@@ -382,6 +384,7 @@ impl Engine {
         let [d2_build, d2_near] = initial_integrate(
             &mut self.particles,
             dt,
+            &self.kick,
             [&self.list.pos_at_build, &self.list.pos_at_near],
         );
         let integrated = Instant::now();
@@ -396,10 +399,8 @@ impl Engine {
         self.step += 1;
         // From the step count, not a running sum, so that time does not drift.
         self.time = self.step as f64 * dt;
+        // With the second half kick (`fix nve/sphere`'s final_integrate).
         self.compute_forces(true)?;
-        let kicked = Instant::now();
-        final_integrate(&mut self.particles, dt);
-        self.phase_times.integrate_second += kicked.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -422,6 +423,7 @@ impl Engine {
             self.step,
         )?;
         self.rebuilds += 1;
+        self.kick = kick_factors(&self.particles, self.config.law.dt);
         self.near_walls = self.wall_candidates();
         self.refresh_near();
         Ok(())
@@ -513,7 +515,8 @@ impl Engine {
         }
     }
 
-    /// Evaluates all forces and torques; `update` advances the pair history.
+    /// Evaluates all forces and torques; `update` advances the pair history, as a step does,
+    /// and ends with the step's second half kick of every mobile grain.
     ///
     /// Two passes, each parallel over blocks of `list.block` particles (set at the build from
     /// the particle count, [`super::neighbor::block_size`]): (1) every pair of
@@ -574,9 +577,9 @@ impl Engine {
         Ok(())
     }
 
-    /// [`Self::compute_forces`] with the history (`HIST`), its update (`UPDATE`) and the
-    /// presence of fixed grains (`FIXED`) decided at compile time, so that the pair loop
-    /// carries no branch on them.
+    /// [`Self::compute_forces`] with the history (`HIST`), its update and the second half kick
+    /// (`UPDATE`) and the presence of fixed grains (`FIXED`) decided at compile time, so that
+    /// the pair loop carries no branch on them.
     fn compute_forces_with<const HIST: bool, const UPDATE: bool, const FIXED: bool>(
         &mut self,
     ) -> Worst {
@@ -670,17 +673,22 @@ impl Engine {
                 rest = r;
             }
         }
+        let kick = &self.kick[..n];
         let worst_walls = p
             .force
             .par_chunks_mut(block)
             .zip(p.torque.par_chunks_mut(block))
+            .zip(p.vel.par_chunks_mut(block))
+            .zip(p.omega.par_chunks_mut(block))
             .zip(ws_blocks.into_par_iter())
             .enumerate()
-            .map(|(b, ((f_out, t_out), shear))| {
+            .map(|(b, ((((f_out, t_out), v_out), w_out), shear))| {
                 let mut worst: Worst = (0.0, 0, 0);
-                for (local, (f, t)) in f_out.iter_mut().zip(t_out.iter_mut()).enumerate() {
+                let grains = f_out.iter_mut().zip(t_out.iter_mut());
+                let spins = v_out.iter_mut().zip(w_out.iter_mut());
+                for (local, ((f, t), (v, w))) in grains.zip(spins).enumerate() {
                     let j = b * block + local;
-                    let (xj, vj, wj, rj, mj) = (pos[j], vel[j], omega[j], radius[j], mass[j]);
+                    let (xj, vj, wj, rj, mj) = (pos[j], *v, *w, radius[j], mass[j]);
                     for &k in &rev_entry[rev_offsets[j]..rev_offsets[j + 1]] {
                         let (fk, lk) = (pair_force[k as usize], pair_lever[k as usize]);
                         sub_assign(f, fk);
@@ -707,18 +715,21 @@ impl Engine {
                         }
                     }
                     if FIXED && fixed[j] {
-                        // `fix freeze`: no force, no torque.
+                        // `fix freeze`: no force, no torque; not integrated.
                         *f = [0.0; 3];
                         *t = [0.0; 3];
                     } else {
                         add_assign(f, cfg.body.force(mj, xj));
+                        if UPDATE {
+                            half_kick(kick[j], *f, *t, v, w);
+                        }
                     }
                 }
                 worst
             })
             .reduce(|| (0.0, 0, 0), worse);
         self.phase_times.pairs += (paired - start).as_secs_f64();
-        self.phase_times.walls_and_gravity += paired.elapsed().as_secs_f64();
+        self.phase_times.walls_gravity_and_kick += paired.elapsed().as_secs_f64();
         worse(worst_pairs, worst_walls)
     }
 

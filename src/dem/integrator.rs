@@ -10,37 +10,45 @@ use super::state::{Particles, SPHERE_INERTIA, add_scaled, dot};
 /// Grains per parallel chunk of the integrator.
 const CHUNK: usize = 512;
 
-/// What a half kick of `fix nve/sphere` reads: dt/2, the forces, torques, masses and radii.
-#[derive(Clone, Copy)]
-struct HalfKick<'a> {
-    dtf: f64,
-    force: &'a [[f64; 3]],
-    torque: &'a [[f64; 3]],
-    mass: &'a [f64],
-    radius: &'a [f64],
+/// A grain's half-kick factors (dt/2) / m (s/g) and (dt/2) / I (s/(g cm^2)), I = 0.4 m R^2:
+/// what `fix nve/sphere` multiplies the force and the torque by. They change only with dt,
+/// the mass and the radius, so an engine computes them once per grain order rather than
+/// dividing twice per grain and half kick; the same expressions, so the same bits.
+pub type KickFactors = [f64; 2];
+
+/// The [`KickFactors`] of every grain of `p` for time step `dt` (s), in the particles' order.
+pub fn kick_factors(p: &Particles, dt: f64) -> Vec<KickFactors> {
+    let dtf = 0.5 * dt;
+    p.mass
+        .iter()
+        .zip(&p.radius)
+        .map(|(&m, &r)| [dtf / m, dtf / SPHERE_INERTIA / (r * r * m)])
+        .collect()
 }
 
-/// v += dt/2 F/m and omega += dt/2 T/I of grain `i` (I = 0.4 m R^2).
+/// One grain's half kick of `fix nve/sphere`: v += (dt/2) F / m (cm/s) and
+/// omega += (dt/2) T / I (1/s), with its factors `k` ([`kick_factors`]), force `f` (dyn) and
+/// torque `t` (dyn cm). The engine's force pass ends with it for each grain whose force is
+/// complete ([`final_integrate`] is the same kick as a pass of its own).
 #[inline(always)]
-fn kick(v: &mut [f64; 3], w: &mut [f64; 3], h: HalfKick<'_>, i: usize) {
-    let (m, r) = (h.mass[i], h.radius[i]);
-    add_scaled(v, h.dtf / m, h.force[i]);
-    add_scaled(w, h.dtf / SPHERE_INERTIA / (r * r * m), h.torque[i]);
+pub fn half_kick(k: KickFactors, f: [f64; 3], t: [f64; 3], v: &mut [f64; 3], w: &mut [f64; 3]) {
+    add_scaled(v, k[0], f);
+    add_scaled(w, k[1], t);
 }
 
-/// Half kick with the current force/torque and a full drift; returns the largest squared
+/// Half kick with the current force/torque and a full drift over `dt` (s), with the grains'
+/// factors `kick` ([`kick_factors`] of `p` and `dt`); returns the largest squared
 /// displacement (cm^2) from each of the two reference positions `since` (the Verlet list's
 /// build and the near list's refresh), for their skin checks.
-pub fn initial_integrate(p: &mut Particles, dt: f64, since: [&[[f64; 3]]; 2]) -> [f64; 2] {
+pub fn initial_integrate(
+    p: &mut Particles,
+    dt: f64,
+    kick: &[KickFactors],
+    since: [&[[f64; 3]]; 2],
+) -> [f64; 2] {
     let n = p.len();
-    let half = HalfKick {
-        dtf: 0.5 * dt,
-        force: &p.force[..n],
-        torque: &p.torque[..n],
-        mass: &p.mass[..n],
-        radius: &p.radius[..n],
-    };
-    let fixed = &p.fixed[..n];
+    let (force, torque, fixed) = (&p.force[..n], &p.torque[..n], &p.fixed[..n]);
+    let kick = &kick[..n];
     let since = since.map(|x| &x[..n]);
     p.pos
         .par_chunks_mut(CHUNK)
@@ -56,7 +64,7 @@ pub fn initial_integrate(p: &mut Particles, dt: f64, since: [&[[f64; 3]]; 2]) ->
                 if fixed[i] {
                     continue;
                 }
-                kick(&mut v[k], &mut w[k], half, i);
+                half_kick(kick[i], force[i], torque[i], &mut v[k], &mut w[k]);
                 add_scaled(&mut x[k], dt, v[k]);
                 for (m, x0) in d2_max.iter_mut().zip(since) {
                     let x0 = x0[i];
@@ -69,17 +77,11 @@ pub fn initial_integrate(p: &mut Particles, dt: f64, since: [&[[f64; 3]]; 2]) ->
         .reduce(|| [0.0; 2], |a, b| [a[0].max(b[0]), a[1].max(b[1])])
 }
 
-/// Second half kick with the new force and torque.
+/// Second half kick with the new force and torque, over `dt` (s).
 pub fn final_integrate(p: &mut Particles, dt: f64) {
     let n = p.len();
-    let half = HalfKick {
-        dtf: 0.5 * dt,
-        force: &p.force[..n],
-        torque: &p.torque[..n],
-        mass: &p.mass[..n],
-        radius: &p.radius[..n],
-    };
-    let fixed = &p.fixed[..n];
+    let kick = kick_factors(p, dt);
+    let (force, torque, fixed) = (&p.force[..n], &p.torque[..n], &p.fixed[..n]);
     p.vel
         .par_chunks_mut(CHUNK)
         .zip(p.omega.par_chunks_mut(CHUNK))
@@ -89,10 +91,9 @@ pub fn final_integrate(p: &mut Particles, dt: f64) {
             let len = v.len().min(w.len());
             for k in 0..len {
                 let i = base + k;
-                if fixed[i] {
-                    continue;
+                if !fixed[i] {
+                    half_kick(kick[i], force[i], torque[i], &mut v[k], &mut w[k]);
                 }
-                kick(&mut v[k], &mut w[k], half, i);
             }
         });
 }
@@ -107,9 +108,10 @@ mod tests {
         p.push(1, [0.0; 3], [1.0, 0.0, 0.0], 0.05, 2.0);
         let x0 = p.pos.clone();
         let dt = 1e-3;
+        let kick = kick_factors(&p, dt);
         for _ in 0..1000 {
             p.force[0] = [0.0, 0.0, -4.0];
-            initial_integrate(&mut p, dt, [&x0, &x0]);
+            initial_integrate(&mut p, dt, &kick, [&x0, &x0]);
             p.force[0] = [0.0, 0.0, -4.0];
             final_integrate(&mut p, dt);
         }
