@@ -185,6 +185,8 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
         f_out.fill([0.0; 3]);
         t_out.fill([0.0; 3]);
         let mut st = Stage::new();
+        // Contacts staged; kept in a local rather than in `st.len` through the scan.
+        let mut len = 0;
         let mut out = Out {
             f_out,
             t_out,
@@ -223,9 +225,9 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
                     out.pf[k] = [0.0; 3];
                     out.pl[k] = [0.0; 3];
                 }
-                let n = st.len;
-                // Lets the stores below go without bounds checks.
-                assert!(n < STAGE);
+                // The mask keeps the slot in the stage (it is below STAGE, a power of two,
+                // already) and lets the stores below go without bounds checks.
+                let n = len & (STAGE - 1);
                 // Only what the contact test needed is written here; velocities, spins and
                 // masses are gathered for the pairs kept ([`gather`]), so an entry that does
                 // not touch costs little.
@@ -239,15 +241,18 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
                 st.i_local[n] = local as u32;
                 st.j[n] = j as u32;
                 st.entry[n] = k as u32;
-                st.len = n + touching as usize;
-                if st.len == STAGE {
+                len = n + touching as usize;
+                if len == STAGE {
+                    st.len = len;
                     gather::<FIXED>(&mut st, base_i, vel, omega, mass, fixed);
                     let w = run_law::<S, HIST, UPDATE, FIXED>(simd, &law, &mut st, base_i, ids);
                     worst = worse(worst, w);
                     out.add(&mut st, base_i, HIST);
+                    len = 0;
                 }
             }
         }
+        st.len = len;
         gather::<FIXED>(&mut st, base_i, vel, omega, mass, fixed);
         let w = run_law::<S, HIST, UPDATE, FIXED>(simd, &law, &mut st, base_i, ids);
         out.add(&mut st, base_i, HIST);
