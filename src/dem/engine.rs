@@ -20,6 +20,10 @@ use crate::frame::{ParticleFrame, SimBox};
 /// Fewest time steps per binary collision time the engine accepts (the paper uses 50).
 pub const MIN_STEPS_PER_COLLISION: f64 = 10.0;
 
+/// Grains per parallel chunk of the pass after the pair forces (cross-block sums, walls,
+/// gravity, second half kick).
+const GRAIN_CHUNK: usize = 256;
+
 /// Most plane walls an engine takes (one bit each in the per-grain wall mask).
 pub const MAX_WALLS: usize = 64;
 
@@ -663,31 +667,34 @@ impl Engine {
         let (pair_force, pair_lever) = (&self.pair_force, &self.pair_lever);
         let near_walls = &self.near_walls[..n];
         let (wall_slot, slots) = (&self.wall_slot, p.wall_slots);
-        let mut ws_blocks = Vec::with_capacity(nblocks);
+        // Each grain's sums here are its own, so the pass is cut finer than the pair pass's
+        // blocks: a worker that wakes late still takes a share.
+        let chunk = GRAIN_CHUNK;
+        let mut ws_chunks = Vec::with_capacity(n.div_ceil(chunk));
         {
             let mut rest: &mut [[f64; 3]] = &mut p.wall_shear;
-            for b in 0..nblocks {
-                let len = slots * (block.min(n - b * block));
+            for c in 0..n.div_ceil(chunk) {
+                let len = slots * (chunk.min(n - c * chunk));
                 let (w, r) = std::mem::take(&mut rest).split_at_mut(len);
-                ws_blocks.push(w);
+                ws_chunks.push(w);
                 rest = r;
             }
         }
         let kick = &self.kick[..n];
         let worst_walls = p
             .force
-            .par_chunks_mut(block)
-            .zip(p.torque.par_chunks_mut(block))
-            .zip(p.vel.par_chunks_mut(block))
-            .zip(p.omega.par_chunks_mut(block))
-            .zip(ws_blocks.into_par_iter())
+            .par_chunks_mut(chunk)
+            .zip(p.torque.par_chunks_mut(chunk))
+            .zip(p.vel.par_chunks_mut(chunk))
+            .zip(p.omega.par_chunks_mut(chunk))
+            .zip(ws_chunks.into_par_iter())
             .enumerate()
-            .map(|(b, ((((f_out, t_out), v_out), w_out), shear))| {
+            .map(|(c, ((((f_out, t_out), v_out), w_out), shear))| {
                 let mut worst: Worst = (0.0, 0, 0);
                 let grains = f_out.iter_mut().zip(t_out.iter_mut());
                 let spins = v_out.iter_mut().zip(w_out.iter_mut());
                 for (local, ((f, t), (v, w))) in grains.zip(spins).enumerate() {
-                    let j = b * block + local;
+                    let j = c * chunk + local;
                     let (xj, vj, wj, rj, mj) = (pos[j], *v, *w, radius[j], mass[j]);
                     for &k in &rev_entry[rev_offsets[j]..rev_offsets[j + 1]] {
                         let (fk, lk) = (pair_force[k as usize], pair_lever[k as usize]);

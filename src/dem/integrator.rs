@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use super::state::{Particles, SPHERE_INERTIA, add_scaled, dot};
 
 /// Grains per parallel chunk of the integrator.
-const CHUNK: usize = 512;
+const CHUNK: usize = 256;
 
 /// A grain's half-kick factors (dt/2) / m (s/g) and (dt/2) / I (s/(g cm^2)), I = 0.4 m R^2:
 /// what `fix nve/sphere` multiplies the force and the torque by. They change only with dt,
