@@ -166,9 +166,11 @@ fn check_config(
 /// A running simulation.
 #[derive(Debug, Clone)]
 pub struct Engine {
-    /// What is simulated.
+    /// What is simulated (its time step is taken when the engine is made: the walls' laws
+    /// and the kick factors have it).
     pub config: EngineConfig,
-    /// The grains.
+    /// The grains. Their masses and radii are read at each list build (the cell size, the
+    /// kick factors), so they are not to be changed in a running engine.
     pub particles: Particles,
     list: NeighborList,
     /// Steps taken.
@@ -522,14 +524,15 @@ impl Engine {
     /// Evaluates all forces and torques; `update` advances the pair history, as a step does,
     /// and ends with the step's second half kick of every mobile grain.
     ///
-    /// Two passes, each parallel over blocks of `list.block` particles (set at the build from
-    /// the particle count, [`super::neighbor::block_size`]): (1) every pair of
-    /// the half list is evaluated once by its owner (the lower index), which keeps its share;
-    /// the partner's share is added at once when the partner is in the same block, and stored
-    /// per entry otherwise; (2) every particle subtracts the stored forces of the pairs in
-    /// which it is the second partner from another block (transposed list, ascending), then
-    /// adds walls and gravity. The blocks do not depend on the thread count and each sum runs
-    /// in a fixed order, so neither does the result.
+    /// Two parallel passes: (1) over blocks of `list.block` particles (set at the build from
+    /// the particle count, [`super::neighbor::block_size`]), every pair of the half list is
+    /// evaluated once by its owner (the lower index), which keeps its share; the partner's
+    /// share is added at once when the partner is in the same block, and stored per entry
+    /// otherwise; (2) over chunks of [`GRAIN_CHUNK`] particles, every particle subtracts the
+    /// stored forces of the pairs in which it is the second partner from another block
+    /// (transposed list, ascending), adds walls and gravity, and takes its half kick. The
+    /// blocks do not depend on the thread count and each sum runs in a fixed order, so
+    /// neither does the result.
     fn compute_forces(&mut self, update: bool) -> Result<(), DemError> {
         let worst = match (self.list.history.is_empty(), update, self.any_fixed) {
             (false, true, false) => self.compute_forces_with::<true, true, false>(),
