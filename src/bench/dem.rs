@@ -4,7 +4,8 @@
 //! on the native engine and, with `--against-lammps`, on the PyPI LAMMPS through a deck with
 //! the physics of `lammps_inputs/wedge.in` (same pair style, walls, `fix addforce` gravity,
 //! `fix nve/sphere`, skin) started from a data file of the identical particles.
-//! Reports particle-steps per second on 1 and 2 cores (or `--threads N` only).
+//! Reports particle-steps per second on 1 and 2 cores (or `--threads N` only), the best of
+//! `--repeat` runs of each engine, the two alternating so that both meet the same load.
 //! `--from-dump FILE` starts both engines from a dumped state instead (e.g. the settled bed of
 //! a `simulate` run): the dense, contact-bound regime, where the ratio is smallest.
 
@@ -35,6 +36,10 @@ pub struct BenchDemArgs {
     /// Time steps per run.
     #[arg(long, default_value_t = 10_000)]
     pub steps: u64,
+    /// Runs of each engine per core count, the two alternating, the best of each reported
+    /// (other load on the machine only ever slows a run down).
+    #[arg(long, default_value_t = 3)]
+    pub repeat: usize,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -56,6 +61,8 @@ pub struct BenchRow {
     pub steps: u64,
     /// Cores (threads or MPI ranks).
     pub threads: usize,
+    /// Runs of each engine; the rates are the best of them.
+    pub repeats: usize,
     /// Native engine throughput.
     pub native_particle_steps_per_s: f64,
     /// LAMMPS throughput (from its loop time), when run.
@@ -105,19 +112,26 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
         None => tempdir()?,
     };
     let mut rows = Vec::new();
+    let repeats = a.repeat.max(1);
     for &t in &threads {
-        let (native, profile) = native_rate(&scene, &layout, &particles, a.steps, t)?;
-        let lammps = if a.against_lammps {
-            Some(lammps_rate(
-                &scene, &layout, &particles, a.steps, t, &workdir,
-            )?)
-        } else {
-            None
-        };
+        let mut best: Option<(f64, NativeProfile)> = None;
+        let mut lammps: Option<f64> = None;
+        for _ in 0..repeats {
+            let run = native_rate(&scene, &layout, &particles, a.steps, t)?;
+            if best.as_ref().is_none_or(|b| run.0 > b.0) {
+                best = Some(run);
+            }
+            if a.against_lammps {
+                let l = lammps_rate(&scene, &layout, &particles, a.steps, t, &workdir)?;
+                lammps = Some(lammps.map_or(l, |b: f64| b.max(l)));
+            }
+        }
+        let (native, profile) = best.expect("at least one run");
         rows.push(BenchRow {
             particles: particles.len(),
             steps: a.steps,
             threads: t,
+            repeats,
             native_particle_steps_per_s: native,
             lammps_particle_steps_per_s: lammps,
             ratio: lammps.map(|l| native / l),
@@ -132,13 +146,14 @@ pub fn run(a: BenchDemArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "{}: {} grains, {} steps from {}, orifice closed",
+            "{}: {} grains, {} steps from {}, orifice closed; best of {} run(s) of each engine",
             scene.name,
             particles.len(),
             a.steps,
             a.from_dump
                 .as_ref()
-                .map_or("the lattice fill".to_string(), |d| d.display().to_string())
+                .map_or("the lattice fill".to_string(), |d| d.display().to_string()),
+            repeats
         );
         println!("cores  native (particle-steps/s)  LAMMPS (particle-steps/s)  ratio");
         for r in &rows {
