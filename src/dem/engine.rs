@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use super::body_force::BodyForce;
 use super::contact::{ContactRecord, PairLaw};
 use super::error::DemError;
-use super::integrator::{KickFactors, half_kick, initial_integrate, kick_factors};
+use super::integrator::{GRAIN_CHUNK, KickFactors, half_kick, initial_integrate, kick_factors};
 use super::neighbor::{Domain, NEAR_SKIN_FRACTION, NeighborList};
 use super::pair_pass::{BlockPass, DEEP_OVERLAP_FRACTION, MAX_OVERLAP_FRACTION, Worst, worse};
 use super::state::{Particles, add_assign, sub_assign, sub_scaled};
@@ -19,10 +19,6 @@ use crate::frame::{ParticleFrame, SimBox};
 
 /// Fewest time steps per binary collision time the engine accepts (the paper uses 50).
 pub const MIN_STEPS_PER_COLLISION: f64 = 10.0;
-
-/// Grains per parallel chunk of the pass after the pair forces (cross-block sums, walls,
-/// gravity, second half kick).
-const GRAIN_CHUNK: usize = 256;
 
 /// Most plane walls an engine takes (one bit each in the per-grain wall mask).
 pub const MAX_WALLS: usize = 64;
@@ -670,8 +666,7 @@ impl Engine {
         let (pair_force, pair_lever) = (&self.pair_force, &self.pair_lever);
         let near_walls = &self.near_walls[..n];
         let (wall_slot, slots) = (&self.wall_slot, p.wall_slots);
-        // Each grain's sums here are its own, so the pass is cut finer than the pair pass's
-        // blocks: a worker that wakes late still takes a share.
+        // Cut finer than the pair pass's blocks (see GRAIN_CHUNK).
         let chunk = GRAIN_CHUNK;
         let mut ws_chunks = Vec::with_capacity(n.div_ceil(chunk));
         {

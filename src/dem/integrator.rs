@@ -7,8 +7,10 @@ use rayon::prelude::*;
 
 use super::state::{Particles, SPHERE_INERTIA, add_scaled, dot};
 
-/// Grains per parallel chunk of the integrator.
-const CHUNK: usize = 256;
+/// Grains per parallel chunk of the passes over the grains (the half kicks and the drift here,
+/// the engine's pass after the pair forces): each grain's sums there are its own, and chunks
+/// this fine let a second worker that wakes late still take a share.
+pub const GRAIN_CHUNK: usize = 256;
 
 /// A grain's half-kick factors (dt/2) / m (s/g) and (dt/2) / I (s/(g cm^2)), I = 0.4 m R^2:
 /// what `fix nve/sphere` multiplies the force and the torque by. They change only with dt,
@@ -51,12 +53,12 @@ pub fn initial_integrate(
     let kick = &kick[..n];
     let since = since.map(|x| &x[..n]);
     p.pos
-        .par_chunks_mut(CHUNK)
-        .zip(p.vel.par_chunks_mut(CHUNK))
-        .zip(p.omega.par_chunks_mut(CHUNK))
+        .par_chunks_mut(GRAIN_CHUNK)
+        .zip(p.vel.par_chunks_mut(GRAIN_CHUNK))
+        .zip(p.omega.par_chunks_mut(GRAIN_CHUNK))
         .enumerate()
         .map(|(c, ((x, v), w))| {
-            let base = c * CHUNK;
+            let base = c * GRAIN_CHUNK;
             let len = x.len().min(v.len()).min(w.len());
             let mut d2_max = [0.0f64; 2];
             for k in 0..len {
@@ -83,11 +85,11 @@ pub fn final_integrate(p: &mut Particles, dt: f64) {
     let kick = kick_factors(p, dt);
     let (force, torque, fixed) = (&p.force[..n], &p.torque[..n], &p.fixed[..n]);
     p.vel
-        .par_chunks_mut(CHUNK)
-        .zip(p.omega.par_chunks_mut(CHUNK))
+        .par_chunks_mut(GRAIN_CHUNK)
+        .zip(p.omega.par_chunks_mut(GRAIN_CHUNK))
         .enumerate()
         .for_each(|(c, (v, w))| {
-            let base = c * CHUNK;
+            let base = c * GRAIN_CHUNK;
             let len = v.len().min(w.len());
             for k in 0..len {
                 let i = base + k;
