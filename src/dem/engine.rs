@@ -286,10 +286,12 @@ impl Engine {
             w.enabled = on;
         }
         let entries = state.list.entries();
+        let mut list = state.list;
+        list.index_near();
         let mut e = Self {
             config,
             particles: state.particles,
-            list: state.list,
+            list,
             step: state.step,
             time: state.time,
             rebuilds: state.rebuilds,
@@ -601,9 +603,13 @@ impl Engine {
             &p.id[..n],
         );
         let fixed = &p.fixed[..n];
-        let (offsets, neigh, image) = (&list.offsets[..=n], &list.neigh, &list.image);
+        let offsets = &list.offsets[..=n];
         let shifts = Domain::image_shifts(&period);
-        let (near_offsets, near_entry) = (&list.near_offsets[..=n], &list.near_entry);
+        let (near_offsets, near_entry, near_partner) = (
+            &list.near_offsets[..=n],
+            &list.near_entry,
+            &list.near_partner,
+        );
         let block = list.block;
         let nblocks = n.div_ceil(block);
         let block_len = |b: usize| offsets[((b + 1) * block).min(n)] - offsets[b * block];
@@ -650,8 +656,7 @@ impl Engine {
                     offsets,
                     near_offsets,
                     near_entry,
-                    neigh,
-                    image,
+                    near_partner,
                     shifts: &shifts,
                     f_out,
                     t_out,

@@ -146,6 +146,11 @@ pub struct NeighborList {
     pub near_offsets: Vec<usize>,
     /// Entry indices of the near list.
     pub near_entry: Vec<u32>,
+    /// The partner (`neigh`) and image code (`image`) of each near-list entry, beside it so
+    /// that the force pass reads the near list in one sweep rather than through the entry
+    /// index ([`NeighborList::index_near`]); made again from the list, not saved.
+    #[serde(skip)]
+    pub near_partner: Vec<(u32, u8)>,
     /// Positions at the last refresh of the near list, for its skin check.
     pub pos_at_near: Vec<[f64; 3]>,
     /// Skin of the near list (cm).
@@ -281,9 +286,21 @@ impl NeighborList {
                 }
             }
         }
+        self.index_near();
         self.pos_at_near.clear();
         self.pos_at_near.extend_from_slice(&pos[..n]);
         self.near_skin = near_skin;
+    }
+
+    /// Fills [`Self::near_partner`] from the near list's entries.
+    pub fn index_near(&mut self) {
+        let (neigh, image) = (&self.neigh, &self.image);
+        self.near_partner.clear();
+        self.near_partner.extend(
+            self.near_entry
+                .iter()
+                .map(|&k| (neigh[k as usize], image[k as usize])),
+        );
     }
 
     /// The list restricted to the particles with `keep[i]` true, re-indexed as

@@ -130,10 +130,8 @@ pub struct BlockPass<'a, const HIST: bool, const UPDATE: bool, const FIXED: bool
     pub near_offsets: &'a [usize],
     /// Entry indices of the near list.
     pub near_entry: &'a [u32],
-    /// Second partner of each entry.
-    pub neigh: &'a [u32],
-    /// Periodic image code of each entry.
-    pub image: &'a [u8],
+    /// Second partner and periodic image code of each near-list entry.
+    pub near_partner: &'a [(u32, u8)],
     /// Shift of each periodic image code (cm).
     pub shifts: &'a [[f64; 3]; 27],
     /// Force on the block's particles (dyn), zeroed by the pass.
@@ -170,8 +168,7 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
             offsets,
             near_offsets,
             near_entry,
-            neigh,
-            image,
+            near_partner,
             shifts,
             f_out,
             t_out,
@@ -185,8 +182,6 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
         f_out.fill([0.0; 3]);
         t_out.fill([0.0; 3]);
         let mut st = Stage::new();
-        // Contacts staged; kept in a local rather than in `st.len` through the scan.
-        let mut len = 0;
         let mut out = Out {
             f_out,
             t_out,
@@ -194,70 +189,142 @@ impl<const HIST: bool, const UPDATE: bool, const FIXED: bool> WithSimd
             pf,
             pl,
         };
-        for local in 0..nloc {
-            let i = base_i + local;
-            let (xi, ri) = (pos[i], radius[i]);
-            for &entry in &near_entry[near_offsets[i]..near_offsets[i + 1]] {
-                let (j, code) = (neigh[entry as usize] as usize, image[entry as usize]);
-                let xj = pos[j];
-                let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
-                if code != NO_SHIFT {
-                    add_assign(&mut del, shifts[code as usize]);
-                }
-                let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
-                let rj = radius[j];
-                let radsum = ri + rj;
-                // j > i >= base_i: the offset in the block, or beyond it.
-                let jl = j.wrapping_sub(base_i);
-                let in_block = jl < nloc;
-                let k = entry as usize - base_k;
-                // Every entry is written to the next free slot, and the slot is kept (the
-                // count advances) only when the pair touches: whether it does is close to a
-                // coin toss in a dense bed, and a branch on it would be mispredicted often.
-                let touching = rsq < radsum * radsum;
-                let s = if HIST { out.hist[k] } else { [0.0; 3] };
-                // Pairs apart have no history and no force; touching ones get theirs when the
-                // stage is added.
-                if HIST {
-                    out.hist[k] = [0.0; 3];
-                }
-                if !in_block {
-                    out.pf[k] = [0.0; 3];
-                    out.pl[k] = [0.0; 3];
-                }
-                // The mask keeps the slot in the stage (it is below STAGE, a power of two,
-                // already) and lets the stores below go without bounds checks.
-                let n = len & (STAGE - 1);
-                // Only what the contact test needed is written here; velocities, spins and
-                // masses are gathered for the pairs kept ([`gather`]), so an entry that does
-                // not touch costs little.
-                for a in 0..3 {
-                    st.del[a][n] = del[a];
-                    st.shear[a][n] = s[a];
-                }
-                st.rsq[n] = rsq;
-                st.radi[n] = ri;
-                st.radj[n] = rj;
-                st.i_local[n] = local as u32;
-                st.j[n] = j as u32;
-                st.entry[n] = k as u32;
-                len = n + touching as usize;
-                if len == STAGE {
-                    st.len = len;
-                    gather::<FIXED>(&mut st, base_i, vel, omega, mass, fixed);
-                    let w = run_law::<S, HIST, UPDATE, FIXED>(simd, &law, &mut st, base_i, ids);
-                    worst = worse(worst, w);
-                    out.add(&mut st, base_i, HIST);
-                    len = 0;
-                }
+        let entries = BlockEntries {
+            base_i,
+            base_k,
+            nloc,
+            pos,
+            radius,
+            near_offsets,
+            near_entry,
+            near_partner,
+            shifts,
+        };
+        let mut cursor = Cursor {
+            local: 0,
+            at: near_offsets[base_i],
+        };
+        loop {
+            let done = scan::<HIST>(&entries, &mut cursor, &mut st, &mut out);
+            gather::<FIXED>(&mut st, base_i, vel, omega, mass, fixed);
+            let w = run_law::<S, HIST, UPDATE, FIXED>(simd, &law, &mut st, base_i, ids);
+            worst = worse(worst, w);
+            out.add(&mut st, base_i, HIST);
+            if done {
+                return worst;
             }
         }
-        st.len = len;
-        gather::<FIXED>(&mut st, base_i, vel, omega, mass, fixed);
-        let w = run_law::<S, HIST, UPDATE, FIXED>(simd, &law, &mut st, base_i, ids);
-        out.add(&mut st, base_i, HIST);
-        worse(worst, w)
     }
+}
+
+/// What the scan reads of a block: its particles `base_i..base_i + nloc`, whose Verlet entries
+/// start at `base_k`, and the near list.
+struct BlockEntries<'a> {
+    base_i: usize,
+    base_k: usize,
+    nloc: usize,
+    pos: &'a [[f64; 3]],
+    radius: &'a [f64],
+    near_offsets: &'a [usize],
+    near_entry: &'a [u32],
+    near_partner: &'a [(u32, u8)],
+    shifts: &'a [[f64; 3]; 27],
+}
+
+/// Where the scan of a block stands: the particle (block-local) and its next near entry (an
+/// index into the near list).
+struct Cursor {
+    local: usize,
+    at: usize,
+}
+
+/// Stages the near entries from `cur` on until the stage is full (false) or the block's
+/// entries are done (true). A function of its own, not inlined into the pass, so that its
+/// loop has the registers to itself: the scan is scalar code, the same instructions with or
+/// without the law's instruction set.
+#[inline(never)]
+fn scan<const HIST: bool>(
+    b: &BlockEntries<'_>,
+    cur: &mut Cursor,
+    st: &mut Stage,
+    out: &mut Out<'_>,
+) -> bool {
+    let BlockEntries {
+        base_i,
+        base_k,
+        nloc,
+        pos,
+        radius,
+        near_offsets,
+        near_entry,
+        near_partner,
+        shifts,
+    } = *b;
+    // Contacts staged; kept in a local rather than in `st.len` through the scan.
+    let mut len = 0;
+    let (mut local, mut at) = (cur.local, cur.at);
+    while local < nloc {
+        let i = base_i + local;
+        let (xi, ri) = (pos[i], radius[i]);
+        let end = near_offsets[i + 1];
+        let entries = near_entry[at..end].iter().zip(&near_partner[at..end]);
+        for (&entry, &(j, code)) in entries {
+            at += 1;
+            let j = j as usize;
+            let xj = pos[j];
+            let mut del = [xi[0] - xj[0], xi[1] - xj[1], xi[2] - xj[2]];
+            if code != NO_SHIFT {
+                add_assign(&mut del, shifts[code as usize]);
+            }
+            let rsq = del[0] * del[0] + del[1] * del[1] + del[2] * del[2];
+            let rj = radius[j];
+            let radsum = ri + rj;
+            // j > i >= base_i: the offset in the block, or beyond it.
+            let jl = j.wrapping_sub(base_i);
+            let in_block = jl < nloc;
+            let k = entry as usize - base_k;
+            // Every entry is written to the next free slot, and the slot is kept (the count
+            // advances) only when the pair touches: whether it does is close to a coin toss in
+            // a dense bed, and a branch on it would be mispredicted often.
+            let touching = rsq < radsum * radsum;
+            let s = if HIST { out.hist[k] } else { [0.0; 3] };
+            // Pairs apart have no history and no force; touching ones get theirs when the
+            // stage is added.
+            if HIST {
+                out.hist[k] = [0.0; 3];
+            }
+            if !in_block {
+                out.pf[k] = [0.0; 3];
+                out.pl[k] = [0.0; 3];
+            }
+            // The mask keeps the slot in the stage (it is below STAGE, a power of two,
+            // already) and lets the stores below go without bounds checks.
+            let n = len & (STAGE - 1);
+            // Only what the contact test needed is written here; velocities, spins and masses
+            // are gathered for the pairs kept ([`gather`]), so an entry that does not touch
+            // costs little.
+            for a in 0..3 {
+                st.del[a][n] = del[a];
+                st.shear[a][n] = s[a];
+            }
+            st.rsq[n] = rsq;
+            st.radi[n] = ri;
+            st.radj[n] = rj;
+            st.i_local[n] = local as u32;
+            st.j[n] = j as u32;
+            st.entry[n] = k as u32;
+            len = n + touching as usize;
+            if len == STAGE {
+                st.len = len;
+                (cur.local, cur.at) = (local, at);
+                return false;
+            }
+        }
+        local += 1;
+    }
+    st.len = len;
+    (cur.local, cur.at) = (local, at);
+    true
 }
 
 /// Fills in the staged pairs' relative velocities, spins and masses (m_eff with frozen
@@ -311,23 +378,34 @@ impl Out<'_> {
     #[inline(always)]
     fn add(&mut self, st: &mut Stage, base_i: usize, write_history: bool) {
         let nloc = self.f_out.len();
-        for n in 0..st.len {
-            let fk = [st.force[0][n], st.force[1][n], st.force[2][n]];
-            let lk = [st.lever[0][n], st.lever[1][n], st.lever[2][n]];
-            let (il, k) = (st.i_local[n] as usize, st.entry[n] as usize);
-            let jl = (st.j[n] as usize).wrapping_sub(base_i);
-            add_assign(&mut self.f_out[il], fk);
-            sub_scaled(&mut self.t_out[il], st.radi[n], lk);
-            if jl < nloc {
-                sub_assign(&mut self.f_out[jl], fk);
-                sub_scaled(&mut self.t_out[jl], st.radj[n], lk);
-            } else {
-                self.pf[k] = fk;
-                self.pl[k] = lk;
+        let len = st.len.min(STAGE);
+        let mut n = 0;
+        while n < len {
+            // The owner's sums stay in registers over its run of contacts: every partner has
+            // a higher index (half list), so nothing else adds to the owner in the run, and
+            // the additions keep their order.
+            let il = st.i_local[n] as usize;
+            let (mut fi, mut ti) = (self.f_out[il], self.t_out[il]);
+            while n < len && st.i_local[n] as usize == il {
+                let fk = [st.force[0][n], st.force[1][n], st.force[2][n]];
+                let lk = [st.lever[0][n], st.lever[1][n], st.lever[2][n]];
+                let k = st.entry[n] as usize;
+                let jl = (st.j[n] as usize).wrapping_sub(base_i);
+                add_assign(&mut fi, fk);
+                sub_scaled(&mut ti, st.radi[n], lk);
+                if jl < nloc {
+                    sub_assign(&mut self.f_out[jl], fk);
+                    sub_scaled(&mut self.t_out[jl], st.radj[n], lk);
+                } else {
+                    self.pf[k] = fk;
+                    self.pl[k] = lk;
+                }
+                if write_history {
+                    self.hist[k] = [st.shear_out[0][n], st.shear_out[1][n], st.shear_out[2][n]];
+                }
+                n += 1;
             }
-            if write_history {
-                self.hist[k] = [st.shear_out[0][n], st.shear_out[1][n], st.shear_out[2][n]];
-            }
+            (self.f_out[il], self.t_out[il]) = (fi, ti);
         }
         st.len = 0;
     }
