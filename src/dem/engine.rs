@@ -694,17 +694,28 @@ impl Engine {
             .enumerate()
             .map(|(c, ((((f_out, t_out), v_out), w_out), shear))| {
                 let mut worst: Worst = (0.0, 0, 0);
-                let grains = f_out.iter_mut().zip(t_out.iter_mut());
+                // The chunk's slices of the per-grain arrays zipped rather than indexed: no
+                // bounds check per grain.
+                let range = c * chunk..(c * chunk + f_out.len()).min(n);
+                let sums = f_out.iter_mut().zip(t_out.iter_mut());
                 let spins = v_out.iter_mut().zip(w_out.iter_mut());
-                for (local, ((f, t), (v, w))) in grains.zip(spins).enumerate() {
-                    let j = c * chunk + local;
-                    let (xj, vj, wj, rj, mj) = (pos[j], *v, *w, radius[j], mass[j]);
-                    for &k in &rev_entry[rev_offsets[j]..rev_offsets[j + 1]] {
+                let grains = pos[range.clone()].iter().zip(&radius[range.clone()]);
+                let own = mass[range.clone()].iter().zip(&kick[range.clone()]);
+                let reach = near_walls[range.clone()]
+                    .iter()
+                    .zip(rev_offsets[range.start..=range.end].windows(2));
+                let all = sums.zip(spins).zip(grains.zip(own).zip(reach));
+                for (local, (((f, t), (v, w)), (((&xj, &rj), (&mj, &kj)), (&walls, rev)))) in
+                    all.enumerate()
+                {
+                    let j = range.start + local;
+                    let (vj, wj) = (*v, *w);
+                    for &k in &rev_entry[rev[0]..rev[1]] {
                         let (fk, lk) = (pair_force[k as usize], pair_lever[k as usize]);
                         sub_assign(f, fk);
                         sub_scaled(t, rj, lk);
                     }
-                    let mut mask = near_walls[j];
+                    let mut mask = walls;
                     while mask != 0 {
                         let w_idx = mask.trailing_zeros() as usize;
                         mask &= mask - 1;
@@ -731,7 +742,7 @@ impl Engine {
                     } else {
                         add_assign(f, cfg.body.force(mj, xj));
                         if UPDATE {
-                            half_kick(kick[j], *f, *t, v, w);
+                            half_kick(kj, *f, *t, v, w);
                         }
                     }
                 }

@@ -52,25 +52,29 @@ pub fn initial_integrate(
     let (force, torque, fixed) = (&p.force[..n], &p.torque[..n], &p.fixed[..n]);
     let kick = &kick[..n];
     let since = since.map(|x| &x[..n]);
-    p.pos
+    p.pos[..n]
         .par_chunks_mut(GRAIN_CHUNK)
-        .zip(p.vel.par_chunks_mut(GRAIN_CHUNK))
-        .zip(p.omega.par_chunks_mut(GRAIN_CHUNK))
+        .zip(p.vel[..n].par_chunks_mut(GRAIN_CHUNK))
+        .zip(p.omega[..n].par_chunks_mut(GRAIN_CHUNK))
         .enumerate()
         .map(|(c, ((x, v), w))| {
-            let base = c * GRAIN_CHUNK;
-            let len = x.len().min(v.len()).min(w.len());
+            // Every array of the chunk zipped rather than indexed: no bounds check per grain.
+            let grains = c * GRAIN_CHUNK..(c * GRAIN_CHUNK + x.len()).min(n);
+            let state = x.iter_mut().zip(v.iter_mut().zip(w.iter_mut()));
+            let loads = force[grains.clone()].iter().zip(&torque[grains.clone()]);
+            let own = kick[grains.clone()].iter().zip(&fixed[grains.clone()]);
+            let refs = since[0][grains.clone()].iter().zip(&since[1][grains]);
             let mut d2_max = [0.0f64; 2];
-            for k in 0..len {
-                let i = base + k;
-                if fixed[i] {
+            for (((x, (v, w)), (f, t)), ((k, &frozen), (x0, x1))) in
+                state.zip(loads).zip(own.zip(refs))
+            {
+                if frozen {
                     continue;
                 }
-                half_kick(kick[i], force[i], torque[i], &mut v[k], &mut w[k]);
-                add_scaled(&mut x[k], dt, v[k]);
-                for (m, x0) in d2_max.iter_mut().zip(since) {
-                    let x0 = x0[i];
-                    let d = [x[k][0] - x0[0], x[k][1] - x0[1], x[k][2] - x0[2]];
+                half_kick(*k, *f, *t, v, w);
+                add_scaled(x, dt, *v);
+                for (m, x0) in d2_max.iter_mut().zip([x0, x1]) {
+                    let d = [x[0] - x0[0], x[1] - x0[1], x[2] - x0[2]];
                     *m = m.max(dot(d, d));
                 }
             }
