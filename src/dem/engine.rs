@@ -13,6 +13,7 @@ use super::error::DemError;
 use super::integrator::{GRAIN_CHUNK, KickFactors, half_kick, initial_integrate, kick_factors};
 use super::neighbor::{Domain, NEAR_SKIN_FRACTION, NeighborList};
 use super::pair_pass::{BlockPass, DEEP_OVERLAP_FRACTION, MAX_OVERLAP_FRACTION, Worst, worse};
+use super::pass_latch::PassLatch;
 use super::state::{Particles, add_assign, sub_assign, sub_scaled};
 use super::walls::{PlaneWall, WallContact};
 use crate::frame::{ParticleFrame, SimBox};
@@ -634,6 +635,7 @@ impl Engine {
             }
         }
         let arch = self.arch;
+        let pair_latch = PassLatch::new(nblocks);
         let start = Instant::now();
         let worst_pairs = p
             .force
@@ -643,7 +645,7 @@ impl Engine {
             .zip(pf_blocks.into_par_iter().zip(pl_blocks.into_par_iter()))
             .enumerate()
             .map(|(b, (((f_out, t_out), hist), (pf, pl)))| {
-                arch.dispatch(BlockPass::<HIST, UPDATE, FIXED> {
+                let worst = arch.dispatch(BlockPass::<HIST, UPDATE, FIXED> {
                     law,
                     base_i: b * block,
                     pos,
@@ -663,7 +665,9 @@ impl Engine {
                     hist,
                     pf,
                     pl,
-                })
+                });
+                pair_latch.finish(b);
+                worst
             })
             .reduce(|| (0.0, 0, 0), worse);
         let paired = Instant::now();
@@ -684,6 +688,7 @@ impl Engine {
             }
         }
         let kick = &self.kick[..n];
+        let walls_latch = PassLatch::new(n.div_ceil(chunk));
         let worst_walls = p
             .force
             .par_chunks_mut(chunk)
@@ -746,6 +751,7 @@ impl Engine {
                         }
                     }
                 }
+                walls_latch.finish(c);
                 worst
             })
             .reduce(|| (0.0, 0, 0), worse);

@@ -5,6 +5,7 @@
 
 use rayon::prelude::*;
 
+use super::pass_latch::PassLatch;
 use super::state::{Particles, SPHERE_INERTIA, add_scaled, dot};
 
 /// Grains per parallel chunk of the passes over the grains (the half kicks and the drift here,
@@ -52,6 +53,7 @@ pub fn initial_integrate(
     let (force, torque, fixed) = (&p.force[..n], &p.torque[..n], &p.fixed[..n]);
     let kick = &kick[..n];
     let since = since.map(|x| &x[..n]);
+    let latch = PassLatch::new(n.div_ceil(GRAIN_CHUNK));
     p.pos[..n]
         .par_chunks_mut(GRAIN_CHUNK)
         .zip(p.vel[..n].par_chunks_mut(GRAIN_CHUNK))
@@ -78,6 +80,7 @@ pub fn initial_integrate(
                     *m = m.max(dot(d, d));
                 }
             }
+            latch.finish(c);
             d2_max
         })
         .reduce(|| [0.0; 2], |a, b| [a[0].max(b[0]), a[1].max(b[1])])

@@ -28,6 +28,7 @@ pub mod lanes;
 pub mod neighbor;
 pub mod output;
 pub mod pair_pass;
+pub mod pass_latch;
 pub mod phase;
 pub mod restart;
 pub mod run_folder;
