@@ -7,8 +7,9 @@
 //! work for a few tens of yields, about 10 µs here, and waking a parked worker took longer than
 //! a pass's share: with two threads on the 2-core machine the second worker, idle at the end
 //! of the pair pass while the first finished the larger block, was parked in about a third of
-//! the steps, and the first then ran the whole pass after the pair forces alone (`bench dem`
-//! with a probe timing each chunk). Spinning at the end keeps it awake for the next pass;
+//! the steps, and the first then ran the second half of the pass after the pair forces as
+//! well as its own (`bench dem` with a probe timing each chunk). Spinning at the end keeps it
+//! awake for the next pass;
 //! the wait is bounded, so a worker whose partner was descheduled gives up after
 //! [`MAX_WAIT`].
 
