@@ -13,6 +13,7 @@
 //! the wait is bounded, so a worker whose partner was descheduled gives up after
 //! [`MAX_WAIT`].
 
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
@@ -29,9 +30,20 @@ pub struct PassLatch {
 }
 
 impl PassLatch {
-    /// A latch for a pass of `total` items.
+    /// A latch for a pass of `total` items, run on the current rayon pool. A pool with more
+    /// threads than the machine has cores does not wait: there a spinning worker holds a core
+    /// that the one it waits for may need (four threads on two cores: 2.38e7 particle-steps/s
+    /// with the wait, 2.44e7 without), and a parked worker is rarely the only one left.
     pub fn new(total: usize) -> Self {
-        Self::with_max_wait(total, MAX_WAIT)
+        let oversubscribed = rayon::current_num_threads() > cores();
+        Self::with_max_wait(
+            total,
+            if oversubscribed {
+                Duration::ZERO
+            } else {
+                MAX_WAIT
+            },
+        )
     }
 
     /// A latch whose last item waits at most `max_wait`.
@@ -61,6 +73,12 @@ impl PassLatch {
     pub fn finished(&self) -> usize {
         self.done.load(Ordering::Acquire)
     }
+}
+
+/// Cores of this machine (as the system reports them, once).
+fn cores() -> usize {
+    static CORES: OnceLock<usize> = OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, usize::from))
 }
 
 #[cfg(test)]
@@ -93,6 +111,21 @@ mod tests {
         latch.finish(2);
         assert!(t.elapsed() < LONG);
         assert_eq!(latch.finished(), 3);
+    }
+
+    #[test]
+    fn a_pool_with_more_threads_than_cores_does_not_wait() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(cores() + 1)
+            .build()
+            .expect("a pool");
+        let latch = pool.install(|| PassLatch::new(2));
+        assert_eq!(latch.max_wait, Duration::ZERO);
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .expect("a pool");
+        assert_eq!(one.install(|| PassLatch::new(2)).max_wait, MAX_WAIT);
     }
 
     #[test]
