@@ -82,6 +82,7 @@ fn files(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 
 fn without_wall_time(mut s: WedgeSummary) -> WedgeSummary {
     s.wall_seconds = 0.0;
+    s.stage_seconds = Default::default();
     s
 }
 
@@ -126,6 +127,15 @@ fn a_run_continued_from_restart_files_is_the_run_in_one_sitting_byte_for_byte() 
     assert!(!last.interrupted);
     assert!(!dir.join(RESTART_FILE_NAME).exists(), "removed at the end");
 
+    // The engine's stages are timed inside the run's wall time, sitting by sitting.
+    for s in [&reference, &last] {
+        let stages = s.stage_seconds.total();
+        assert!(
+            stages > 0.0 && stages <= s.wall_seconds,
+            "{stages} s in the stages of {} s",
+            s.wall_seconds
+        );
+    }
     assert_eq!(without_wall_time(last), without_wall_time(reference));
     let (a, b) = (files(whole.path()), files(dir));
     assert_eq!(

@@ -208,6 +208,21 @@ pub fn run(a: SimulateArgs) -> Result<()> {
         summary.frames,
         a.out.display()
     );
+    let (st, wall) = (
+        &summary.stage_seconds,
+        summary.wall_seconds.max(f64::MIN_POSITIVE),
+    );
+    let share = |s: f64| 100.0 * s / wall;
+    println!(
+        "  where the wall time went: pair forces {:.0} %, neighbour lists {:.0} %, walls, \
+         gravity and second kick {:.0} %, first kick and drift {:.0} %, the protocol \
+         (finding the grains to delete, counts, frames) {:.0} %",
+        share(st.pairs),
+        share(st.neighbor),
+        share(st.walls_gravity_and_kick),
+        share(st.integrate_first),
+        share(wall - st.total()),
+    );
     if summary.interrupted {
         println!(
             "interrupted: the files written so far are complete; continue with \

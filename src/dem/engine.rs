@@ -57,12 +57,13 @@ pub struct DeepOverlap {
 }
 
 /// Wall-clock seconds spent in each stage of [`Engine::step`] since the engine was made: where
-/// the time goes, for `bench dem`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+/// the time goes, for `bench dem` and a run's summary.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PhaseTimes {
     /// First half kick and drift, with the skin checks.
     pub integrate_first: f64,
-    /// Verlet-list builds (cell sort, history carried over) and near-list refreshes.
+    /// Verlet-list builds (cell sort, history carried over), also those after a deletion
+    /// ([`Engine::delete_where`]), and near-list refreshes.
     pub neighbor: f64,
     /// The pair-force pass over the near list.
     pub pairs: f64,
@@ -75,6 +76,16 @@ impl PhaseTimes {
     /// All stages together (s).
     pub fn total(&self) -> f64 {
         self.integrate_first + self.neighbor + self.pairs + self.walls_gravity_and_kick
+    }
+
+    /// Stage by stage, these and `other` together (s).
+    pub fn plus(&self, other: &Self) -> Self {
+        Self {
+            integrate_first: self.integrate_first + other.integrate_first,
+            neighbor: self.neighbor + other.neighbor,
+            pairs: self.pairs + other.pairs,
+            walls_gravity_and_kick: self.walls_gravity_and_kick + other.walls_gravity_and_kick,
+        }
     }
 }
 
@@ -501,10 +512,12 @@ impl Engine {
         if removed.is_empty() {
             return Ok(removed);
         }
+        let start = Instant::now();
         let old = self.list.retain(&keep);
         self.particles.retain(&keep);
         self.any_fixed = self.particles.any_fixed();
         self.rebuild(Some(old))?;
+        self.phase_times.neighbor += start.elapsed().as_secs_f64();
         Ok(removed)
     }
 

@@ -20,7 +20,7 @@ use rand_pcg::Pcg64;
 
 use super::body_force::BodyForce;
 use super::contact::PairLaw;
-use super::engine::{DeepOverlap, Engine, EngineConfig};
+use super::engine::{DeepOverlap, Engine, EngineConfig, PhaseTimes};
 use super::error::DemError;
 use super::neighbor::Domain;
 use super::output::{CountRecord, FrameSink, add_stress_columns};
@@ -253,6 +253,10 @@ pub struct WedgeSummary {
     pub particle_steps: f64,
     /// Wall-clock time (s).
     pub wall_seconds: f64,
+    /// Of `wall_seconds`, the engine's stages (s): the rest went to the protocol's own work
+    /// (finding the grains below the orifice, counting, writing frames and restart files).
+    #[serde(default)]
+    pub stage_seconds: PhaseTimes,
     /// True when stopped by the caller (Ctrl-C) before the end.
     pub interrupted: bool,
     /// The deepest contact beyond a tenth of a radius, if the run had one (the orifice plate
@@ -296,6 +300,9 @@ pub struct ProtocolState {
     pub particle_steps: f64,
     /// Wall-clock seconds of the run's earlier sittings, up to their last restart file.
     pub wall_seconds_before: f64,
+    /// Of those, the engine's stages.
+    #[serde(default)]
+    pub stage_seconds_before: PhaseTimes,
     /// The summary as far as the protocol has filled it.
     pub summary: WedgeSummary,
 }
@@ -340,6 +347,7 @@ impl<'a> WedgeRun<'a> {
             frames: 0,
             particle_steps: 0.0,
             wall_seconds_before: 0.0,
+            stage_seconds_before: PhaseTimes::default(),
             summary: WedgeSummary {
                 particles_filled: engine.len(),
                 ..WedgeSummary::default()
@@ -497,6 +505,8 @@ impl<'a> WedgeRun<'a> {
         self.sink.flush()?;
         let mut protocol = self.state.clone();
         protocol.wall_seconds_before += self.started.elapsed().as_secs_f64();
+        protocol.stage_seconds_before =
+            protocol.stage_seconds_before.plus(&self.engine.phase_times);
         RestartFile::new(&self.scene, protocol, self.engine.state()).write(&policy.path)?;
         self.last_restart = Instant::now();
         Ok(())
@@ -544,6 +554,10 @@ impl<'a> WedgeRun<'a> {
         summary.particle_steps = self.state.particle_steps;
         summary.wall_seconds =
             self.state.wall_seconds_before + self.started.elapsed().as_secs_f64();
+        summary.stage_seconds = self
+            .state
+            .stage_seconds_before
+            .plus(&self.engine.phase_times);
         summary.interrupted = !done;
         summary.deepest_overlap = self.engine.deepest_overlap.clone();
         Ok(summary)
