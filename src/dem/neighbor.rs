@@ -162,6 +162,43 @@ type Carried = (Vec<usize>, Vec<(u64, [f64; 3])>);
 /// One chunk of a new list: entry counts per particle, neighbours, images, history.
 type ChunkList = (Vec<usize>, Vec<u32>, Vec<u8>, Vec<[f64; 3]>);
 
+/// The touching pairs of `old` (those with a history) for each of its particles, in both
+/// orientations, since the owner of a pair may change with the new order: for particle a,
+/// (partner id, shear seen from a). A particle's pairs come in the order of the list's
+/// entries, those it is the second partner of first (their owners come before it). Placed
+/// by a counting sort on the particle: one pass to count, one to place.
+fn carried_pairs(old: &NeighborList, ids: &[u64]) -> Carried {
+    let n = old.offsets.len() - 1;
+    let touching = |k: usize| old.history[k] != [0.0; 3];
+    let mut off = vec![0usize; n + 1];
+    for a in 0..n {
+        for k in old.offsets[a]..old.offsets[a + 1] {
+            if touching(k) {
+                off[a + 1] += 1;
+                off[old.neigh[k] as usize + 1] += 1;
+            }
+        }
+    }
+    for a in 0..n {
+        off[a + 1] += off[a];
+    }
+    let mut items = vec![(0u64, [0.0; 3]); off[n]];
+    let mut fill = off.clone();
+    for a in 0..n {
+        for k in old.offsets[a]..old.offsets[a + 1] {
+            if touching(k) {
+                let b = old.neigh[k] as usize;
+                let h = old.history[k];
+                items[fill[a]] = (ids[b], h);
+                fill[a] += 1;
+                items[fill[b]] = (ids[a], [-h[0], -h[1], -h[2]]);
+                fill[b] += 1;
+            }
+        }
+    }
+    (off, items)
+}
+
 /// Per-axis cell layout.
 #[derive(Debug, Clone, Copy)]
 struct Axis {
@@ -412,31 +449,7 @@ impl NeighborList {
         // Touching pairs of the old list by partner id, before the reorder.
         let carried: Option<Carried> = match old {
             Some(o) if with_history && !o.history.is_empty() && o.offsets.len() == n + 1 => {
-                let mut off = Vec::with_capacity(n + 1);
-                let mut items = Vec::new();
-                off.push(0);
-                // Both orientations: the owner of a pair may change with the new order.
-                let mut both: Vec<(usize, u64, [f64; 3])> = Vec::new();
-                for a in 0..n {
-                    for k in o.offsets[a]..o.offsets[a + 1] {
-                        let h = o.history[k];
-                        if h != [0.0; 3] {
-                            let b = o.neigh[k] as usize;
-                            both.push((a, p.id[b], h));
-                            both.push((b, p.id[a], [-h[0], -h[1], -h[2]]));
-                        }
-                    }
-                }
-                both.sort_by_key(|t| t.0);
-                let mut next = 0;
-                for a in 0..n {
-                    while next < both.len() && both[next].0 == a {
-                        items.push((both[next].1, both[next].2));
-                        next += 1;
-                    }
-                    off.push(items.len());
-                }
-                Some((off, items))
+                Some(carried_pairs(o, &p.id))
             }
             _ => None,
         };
@@ -459,17 +472,25 @@ impl NeighborList {
                     let before = neigh.len();
                     let xi = pos[i];
                     let ri = radius[i];
-                    let (ax, nx) = axes[0].around(axes[0].cell(xi[0]));
-                    let (ay, ny) = axes[1].around(axes[1].cell(xi[1]));
-                    let (az, nz) = axes[2].around(axes[2].cell(xi[2]));
+                    let own = [0, 1, 2].map(|k| axes[k].cell(xi[k]));
+                    let own_cell = (own[0] * axes[1].n + own[1]) * axes[2].n + own[2];
+                    let (ax, nx) = axes[0].around(own[0]);
+                    let (ay, ny) = axes[1].around(own[1]);
+                    let (az, nz) = axes[2].around(own[2]);
                     for &cx in &ax[..nx] {
                         for &cy in &ay[..ny] {
                             for &cz in &az[..nz] {
                                 let c = (cx * axes[1].n + cy) * axes[2].n + cz;
-                                for j in start[c]..start[c + 1] {
-                                    if j <= i {
-                                        continue;
-                                    }
+                                // The grains are in cell order, so a cell before i's holds
+                                // only grains before i, and i's own the ones after it from
+                                // i + 1: the half list's partners j > i, in the same order
+                                // as a test of every grain of the cells.
+                                let first = match c.cmp(&own_cell) {
+                                    std::cmp::Ordering::Less => continue,
+                                    std::cmp::Ordering::Equal => i + 1,
+                                    std::cmp::Ordering::Greater => start[c],
+                                };
+                                for j in first..start[c + 1] {
                                     let mut d =
                                         [xi[0] - pos[j][0], xi[1] - pos[j][1], xi[2] - pos[j][2]];
                                     let code = Domain::image_code(&period, &d);
@@ -560,6 +581,61 @@ impl NeighborList {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn carried_pairs_are_the_touching_pairs_stably_sorted_by_particle() {
+        // A half list of 40 particles with a history on some entries, -0.0 counting as none.
+        let n = 40;
+        let mut seed = 7u64;
+        let mut rnd = |m: u64| {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 33) % m
+        };
+        let mut list = NeighborList {
+            offsets: vec![0],
+            ..Default::default()
+        };
+        for i in 0..n {
+            for j in i + 1..n {
+                if rnd(4) == 0 {
+                    list.neigh.push(j as u32);
+                    let h = match rnd(3) {
+                        0 => [0.0, -0.0, 0.0],
+                        _ => [rnd(100) as f64 - 50.0, 1.0, -(j as f64)],
+                    };
+                    list.history.push(h);
+                }
+            }
+            list.offsets.push(list.neigh.len());
+        }
+        let ids: Vec<u64> = (0..n as u64).map(|i| 1000 + 3 * i).collect();
+        // The reference: both orientations in entry order, then a stable sort by particle.
+        let mut both = Vec::new();
+        for a in 0..n {
+            for k in list.offsets[a]..list.offsets[a + 1] {
+                let h = list.history[k];
+                if h != [0.0; 3] {
+                    let b = list.neigh[k] as usize;
+                    both.push((a, ids[b], h));
+                    both.push((b, ids[a], [-h[0], -h[1], -h[2]]));
+                }
+            }
+        }
+        both.sort_by_key(|t| t.0);
+        let (off, items) = carried_pairs(&list, &ids);
+        assert_eq!(off.len(), n + 1);
+        assert_eq!(items.len(), both.len());
+        for a in 0..n {
+            let want: Vec<_> = both
+                .iter()
+                .filter(|t| t.0 == a)
+                .map(|t| (t.1, t.2))
+                .collect();
+            assert_eq!(items[off[a]..off[a + 1]], want[..], "particle {a}");
+        }
+    }
 
     fn domain() -> Domain {
         Domain {
