@@ -219,11 +219,16 @@ impl Axis {
         }
     }
 
-    /// Neighbouring cell indices of `c`, each once (a periodic axis of one or two cells would
-    /// otherwise visit a cell twice).
-    fn around(&self, c: usize) -> ([usize; 3], usize) {
+    /// Neighbouring cell indices of `c`, the cell of coordinate `x`, each once (a periodic
+    /// axis of one or two cells would otherwise visit a cell twice), with the gap along this
+    /// axis from `x` to each: 0 for `c`, else the distance to the face of `c` towards it (the
+    /// smaller one where both neighbours are one cell), which no grain of that cell, or of its
+    /// periodic image, is nearer than.
+    fn around(&self, c: usize, x: f64) -> ([usize; 3], [f64; 3], usize) {
         let mut out = [0; 3];
+        let mut gaps = [0.0f64; 3];
         let mut len = 0;
+        let face_below = self.lo + c as f64 * self.width;
         for off in [-1i64, 0, 1] {
             let mut k = c as i64 + off;
             if self.periodic {
@@ -232,12 +237,21 @@ impl Axis {
                 continue;
             }
             let k = k as usize;
-            if !out[..len].contains(&k) {
-                out[len] = k;
-                len += 1;
+            let gap = match off {
+                -1 => (x - face_below).max(0.0),
+                1 => (face_below + self.width - x).max(0.0),
+                _ => 0.0,
+            };
+            match out[..len].iter().position(|&o| o == k) {
+                Some(at) => gaps[at] = gaps[at].min(gap),
+                None => {
+                    out[len] = k;
+                    gaps[len] = gap;
+                    len += 1;
+                }
             }
         }
-        (out, len)
+        (out, gaps, len)
     }
 }
 
@@ -408,7 +422,8 @@ impl NeighborList {
                 }
             }
         }
-        let cut_cell = 2.0 * p.max_radius() + skin;
+        let max_radius = p.max_radius();
+        let cut_cell = 2.0 * max_radius + skin;
         let axes: [Axis; 3] = std::array::from_fn(|k| {
             let len = domain.hi[k] - domain.lo[k];
             let ncell = ((len / cut_cell).floor() as usize).clamp(1, 1 << 20);
@@ -474,12 +489,24 @@ impl NeighborList {
                     let ri = radius[i];
                     let own = [0, 1, 2].map(|k| axes[k].cell(xi[k]));
                     let own_cell = (own[0] * axes[1].n + own[1]) * axes[2].n + own[2];
-                    let (ax, nx) = axes[0].around(own[0]);
-                    let (ay, ny) = axes[1].around(own[1]);
-                    let (az, nz) = axes[2].around(own[2]);
-                    for &cx in &ax[..nx] {
-                        for &cy in &ay[..ny] {
-                            for &cz in &az[..nz] {
+                    let (ax, gx, nx) = axes[0].around(own[0], xi[0]);
+                    let (ay, gy, ny) = axes[1].around(own[1], xi[1]);
+                    let (az, gz, nz) = axes[2].around(own[2], xi[2]);
+                    // A cell whose box is farther from i than any partner's cut can hold no
+                    // entry of i (the margin covers the rounding of the cell assignment).
+                    let reach = (ri + max_radius + skin) * (1.0 + 1e-9);
+                    let reach_sq = reach * reach;
+                    for (&cx, &gx) in ax[..nx].iter().zip(&gx) {
+                        let gap_x = gx * gx;
+                        for (&cy, &gy) in ay[..ny].iter().zip(&gy) {
+                            let gap_xy = gap_x + gy * gy;
+                            if gap_xy > reach_sq {
+                                continue;
+                            }
+                            for (&cz, &gz) in az[..nz].iter().zip(&gz) {
+                                if gap_xy + gz * gz > reach_sq {
+                                    continue;
+                                }
                                 let c = (cx * axes[1].n + cy) * axes[2].n + cz;
                                 // The grains are in cell order, so a cell before i's holds
                                 // only grains before i, and i's own the ones after it from
@@ -647,6 +674,24 @@ mod tests {
 
     #[test]
     fn finds_exactly_the_pairs_within_cutoff_including_across_the_period() {
+        pairs_within_cutoff_are_found(&domain(), 0.0);
+    }
+
+    /// The cells a build skips (farther than any cut, or before a grain's own) skip no pair:
+    /// on a periodic axis of two cells, whose two neighbours of a cell are one cell, and with
+    /// grains beyond the non-periodic bounds, clamped into the edge cells.
+    #[test]
+    fn finds_exactly_the_pairs_on_a_two_cell_period_and_beyond_the_bounds() {
+        let d = Domain {
+            hi: [1.0, 0.27, 1.0],
+            ..domain()
+        };
+        pairs_within_cutoff_are_found(&d, 0.08);
+    }
+
+    /// 400 random grains of radius 0.045-0.055 in `d`, `out` beyond its x and z bounds at
+    /// most: the list holds exactly the pairs within the cut.
+    fn pairs_within_cutoff_are_found(d: &Domain, out: f64) {
         let mut p = Particles::default();
         let mut seed = 12345u64;
         let mut rnd = || {
@@ -655,12 +700,14 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
+        let len: [f64; 3] = std::array::from_fn(|k| d.hi[k] - d.lo[k]);
         for k in 0..400 {
             let r = 0.045 + 0.01 * rnd();
-            p.push_sphere(k + 1, [rnd(), 0.5 * rnd(), rnd()], r, 2.5);
+            let across = |u: f64, k: usize| d.lo[k] - out + (len[k] + 2.0 * out) * u;
+            let x = [across(rnd(), 0), d.lo[1] + len[1] * rnd(), across(rnd(), 2)];
+            p.push_sphere(k + 1, x, r, 2.5);
         }
-        let d = domain();
-        let list = NeighborList::build(&mut p, &d, 0.02, false, None, 0).unwrap();
+        let list = NeighborList::build(&mut p, d, 0.02, false, None, 0).unwrap();
         let period = d.periods();
         for i in 0..p.len() {
             let mut expect: Vec<u32> = (0..p.len())
