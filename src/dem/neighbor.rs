@@ -157,47 +157,8 @@ pub struct NeighborList {
     pub near_skin: f64,
 }
 
-/// Touching pairs of the previous list: offsets per old particle, (partner id, shear).
-type Carried = (Vec<usize>, Vec<(u64, [f64; 3])>);
 /// One chunk of a new list: entry counts per particle, neighbours, images, history.
 type ChunkList = (Vec<usize>, Vec<u32>, Vec<u8>, Vec<[f64; 3]>);
-
-/// The touching pairs of `old` (those with a history) for each of its particles, in both
-/// orientations, since the owner of a pair may change with the new order: for particle a,
-/// (partner id, shear seen from a). A particle's pairs come in the order of the list's
-/// entries, those it is the second partner of first (their owners come before it). Placed
-/// by a counting sort on the particle: one pass to count, one to place.
-fn carried_pairs(old: &NeighborList, ids: &[u64]) -> Carried {
-    let n = old.offsets.len() - 1;
-    let touching = |k: usize| old.history[k] != [0.0; 3];
-    let mut off = vec![0usize; n + 1];
-    for a in 0..n {
-        for k in old.offsets[a]..old.offsets[a + 1] {
-            if touching(k) {
-                off[a + 1] += 1;
-                off[old.neigh[k] as usize + 1] += 1;
-            }
-        }
-    }
-    for a in 0..n {
-        off[a + 1] += off[a];
-    }
-    let mut items = vec![(0u64, [0.0; 3]); off[n]];
-    let mut fill = off.clone();
-    for a in 0..n {
-        for k in old.offsets[a]..old.offsets[a + 1] {
-            if touching(k) {
-                let b = old.neigh[k] as usize;
-                let h = old.history[k];
-                items[fill[a]] = (ids[b], h);
-                fill[a] += 1;
-                items[fill[b]] = (ids[a], [-h[0], -h[1], -h[2]]);
-                fill[b] += 1;
-            }
-        }
-    }
-    (off, items)
-}
 
 /// Per-axis cell layout.
 #[derive(Debug, Clone, Copy)]
@@ -256,6 +217,25 @@ impl Axis {
 }
 
 impl NeighborList {
+    /// The shear history of the pair of particles `a` and `b` seen from `a` (cm): the entry's
+    /// as it is when `a` owns it, negated when `b` does, and +0 when they are no entry or
+    /// their history is zero (so -0 too).
+    fn history_seen_from(&self, a: usize, b: usize) -> [f64; 3] {
+        let (owner, partner) = (a.min(b), a.max(b));
+        let entries = self.offsets[owner]..self.offsets[owner + 1];
+        let h = entries
+            .zip(&self.neigh[self.offsets[owner]..self.offsets[owner + 1]])
+            .find(|&(_, &j)| j as usize == partner)
+            .map_or([0.0; 3], |(k, _)| self.history[k]);
+        if h == [0.0; 3] {
+            [0.0; 3]
+        } else if a < b {
+            h
+        } else {
+            [-h[0], -h[1], -h[2]]
+        }
+    }
+
     /// True once some particle has moved more than half the skin since the build.
     pub fn needs_rebuild(&self, max_disp_sq: f64) -> bool {
         max_disp_sq > 0.25 * self.skin * self.skin
@@ -461,18 +441,15 @@ impl NeighborList {
             order[fill[c]] = i;
             fill[c] += 1;
         }
-        // Touching pairs of the old list by partner id, before the reorder.
-        let carried: Option<Carried> = match old {
-            Some(o) if with_history && !o.history.is_empty() && o.offsets.len() == n + 1 => {
-                Some(carried_pairs(o, &p.id))
-            }
-            _ => None,
-        };
+        // The old list, if it is of these particles and keeps histories: a new pair takes
+        // the history of the same two particles there, found through `order` (new index to
+        // old).
+        let carried =
+            old.filter(|o| with_history && !o.history.is_empty() && o.offsets.len() == n + 1);
         p.permute(&order);
 
         let pos = &p.pos;
         let radius = &p.radius;
-        let ids = &p.id;
         let shifts = Domain::image_shifts(&period);
         let chunk = 256;
         let parts: Vec<ChunkList> = (0..n.div_ceil(chunk))
@@ -537,14 +514,10 @@ impl NeighborList {
                         }
                     }
                     if with_history {
-                        let old_items = carried.as_ref().map(|(off, items)| {
-                            let a = order[i];
-                            &items[off[a]..off[a + 1]]
-                        });
                         for &j in &neigh[before..] {
-                            let h = old_items
-                                .and_then(|it| it.iter().find(|(id, _)| *id == ids[j as usize]))
-                                .map_or([0.0; 3], |(_, h)| *h);
+                            let h = carried.map_or([0.0; 3], |o| {
+                                o.history_seen_from(order[i], order[j as usize])
+                            });
                             hist.push(h);
                         }
                     }
@@ -609,66 +582,27 @@ impl NeighborList {
 mod tests {
     use super::*;
 
-    #[test]
-    fn carried_pairs_are_the_touching_pairs_stably_sorted_by_particle() {
-        // A half list of 40 particles with a history on some entries, -0.0 counting as none.
-        let n = 40;
-        let mut seed = 7u64;
-        let mut rnd = |m: u64| {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 33) % m
-        };
-        let mut list = NeighborList {
-            offsets: vec![0],
-            ..Default::default()
-        };
-        for i in 0..n {
-            for j in i + 1..n {
-                if rnd(4) == 0 {
-                    list.neigh.push(j as u32);
-                    let h = match rnd(3) {
-                        0 => [0.0, -0.0, 0.0],
-                        _ => [rnd(100) as f64 - 50.0, 1.0, -(j as f64)],
-                    };
-                    list.history.push(h);
-                }
-            }
-            list.offsets.push(list.neigh.len());
-        }
-        let ids: Vec<u64> = (0..n as u64).map(|i| 1000 + 3 * i).collect();
-        // The reference: both orientations in entry order, then a stable sort by particle.
-        let mut both = Vec::new();
-        for a in 0..n {
-            for k in list.offsets[a]..list.offsets[a + 1] {
-                let h = list.history[k];
-                if h != [0.0; 3] {
-                    let b = list.neigh[k] as usize;
-                    both.push((a, ids[b], h));
-                    both.push((b, ids[a], [-h[0], -h[1], -h[2]]));
-                }
-            }
-        }
-        both.sort_by_key(|t| t.0);
-        let (off, items) = carried_pairs(&list, &ids);
-        assert_eq!(off.len(), n + 1);
-        assert_eq!(items.len(), both.len());
-        for a in 0..n {
-            let want: Vec<_> = both
-                .iter()
-                .filter(|t| t.0 == a)
-                .map(|t| (t.1, t.2))
-                .collect();
-            assert_eq!(items[off[a]..off[a + 1]], want[..], "particle {a}");
-        }
-    }
-
     fn domain() -> Domain {
         Domain {
             lo: [0.0, 0.0, 0.0],
             hi: [1.0, 0.5, 1.0],
             periodic: [false, true, false],
+        }
+    }
+
+    #[test]
+    fn a_pair_carries_its_history_seen_from_either_particle_and_a_zero_one_as_plus_zero() {
+        let list = NeighborList {
+            offsets: vec![0, 2, 3, 3],
+            neigh: vec![1, 2, 2],
+            history: vec![[1.0, -2.0, 0.5], [-0.0, 0.0, -0.0], [0.0; 3]],
+            ..Default::default()
+        };
+        assert_eq!(list.history_seen_from(0, 1), [1.0, -2.0, 0.5]);
+        assert_eq!(list.history_seen_from(1, 0), [-1.0, 2.0, -0.5]);
+        for (a, b) in [(0, 2), (2, 0), (1, 2), (2, 1)] {
+            let h = list.history_seen_from(a, b);
+            assert!(h.iter().all(|x| x.to_bits() == 0), "({a}, {b}): {h:?}");
         }
     }
 
