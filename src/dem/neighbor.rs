@@ -345,7 +345,13 @@ impl NeighborList {
                 next += 1;
             }
         }
+        let kept = next as usize;
         let mut out = Self {
+            offsets: Vec::with_capacity(kept + 1),
+            neigh: Vec::with_capacity(self.neigh.len()),
+            image: Vec::with_capacity(self.image.len()),
+            history: Vec::with_capacity(self.history.len()),
+            pos_at_build: Vec::with_capacity(kept),
             skin: self.skin,
             ..Default::default()
         };
@@ -542,14 +548,17 @@ impl NeighborList {
         }
         // Only cross-block entries are transposed (see [`block_size`]).
         let block = block_size(n);
-        let mut owners = Vec::with_capacity(neigh.len());
-        for i in 0..n {
-            owners.extend(std::iter::repeat_n(i, offsets[i + 1] - offsets[i]));
-        }
+        // Partners come after their owner (j > i), so an entry crosses blocks when its
+        // partner is at or beyond the end of the owner's block.
+        let (offsets_ref, neigh_ref) = (&offsets, &neigh);
+        let cross_entries = |i: usize| {
+            let end = (i / block + 1) * block;
+            (offsets_ref[i]..offsets_ref[i + 1]).filter(move |&k| neigh_ref[k] as usize >= end)
+        };
         let mut rev_offsets = vec![0usize; n + 1];
-        for (k, &j) in neigh.iter().enumerate() {
-            if (j as usize) / block != owners[k] / block {
-                rev_offsets[j as usize + 1] += 1;
+        for i in 0..n {
+            for k in cross_entries(i) {
+                rev_offsets[neigh[k] as usize + 1] += 1;
             }
         }
         for j in 0..n {
@@ -557,10 +566,11 @@ impl NeighborList {
         }
         let mut fill = rev_offsets.clone();
         let mut rev_entry = vec![0u32; rev_offsets[n]];
-        for (k, &j) in neigh.iter().enumerate() {
-            if (j as usize) / block != owners[k] / block {
-                rev_entry[fill[j as usize]] = k as u32;
-                fill[j as usize] += 1;
+        for i in 0..n {
+            for k in cross_entries(i) {
+                let j = neigh[k] as usize;
+                rev_entry[fill[j]] = k as u32;
+                fill[j] += 1;
             }
         }
         Ok(Self {
