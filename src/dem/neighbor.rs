@@ -224,7 +224,8 @@ impl NeighborList {
         let (owner, partner) = (a.min(b), a.max(b));
         let entries = self.offsets[owner]..self.offsets[owner + 1];
         let h = entries
-            .zip(&self.neigh[self.offsets[owner]..self.offsets[owner + 1]])
+            .clone()
+            .zip(&self.neigh[entries])
             .find(|&(_, &j)| j as usize == partner)
             .map_or([0.0; 3], |(k, _)| self.history[k]);
         if h == [0.0; 3] {
